@@ -28,3 +28,19 @@ analyses:
   rms_speeds_m_s: [5.0, 50.0, 1.0]
   rms_duration_s: 4.0          # our choice: transient + window per (U, f)
   rms_window_s: 1.5            # our choice
+  # ./rig paper (analyses/paper.py): the figure cases beyond the sections above
+  paper_fft_freqs_hz: [5.0, 12.0]      # brief s.6: FFTs of steady responses (f and 3f); 12 Hz near the nonlinear peak
+  paper_fft_duration_s: 4.0            # our choice: run per FFT case; the FFT takes the second half (settled)
+  paper_fft_max_hz: 100.0              # our choice: frequency axis of the FFT panels (3f of a 30 Hz gust is 90 Hz)
+  paper_lco_gust_freqs_hz: [0.1, 12.0, 30.0]       # brief s.6: gust cases at the LCO speed (0.1, 12, 30 Hz)
+  paper_lco_gust_amplitudes_deg: [0.75, 0.75, 0.1] # brief s.6: g0 = 0.75 deg; 30 Hz at 0.1 deg (LCO quenching)
+  paper_lco_gust_durations_s: [12.0, 4.0, 4.0]     # our choice: run per case (0.1 Hz: more than one gust period)
+  paper_lco_gust_window_s: 1.0         # our choice: rms over the last 1 s of each gust case
+  paper_lco_sweep_amplitude_deg: 0.1   # brief s.6: sweep at 0.1 deg above flutter (sweep_* keys: T, band)
+  paper_lco_sweep_run_s: 3.0           # our choice: run length, covers the sweep time T = 2.8 s
+  paper_branch_amplitudes_deg: [0.75, 1.0, 1.5, 2.0]  # brief s.6: amplitude at which up/down branches separate (docs/plant.md)
+  paper_branch_freqs_hz: [8.0, 20.0, 0.1]  # our choice: start, stop, step around the first resonance (docs/plant.md: 0.1 Hz step)
+  paper_branch_settle_s: 3.0           # our choice: docs/plant.md, 1 s settling overstates hysteresis near the fold
+  paper_quick_harmonic_step_hz: 1.0    # our choice: --quick (smoke run) harmonic frequency step
+  paper_quick_rms_speed_step_m_s: 5.0  # our choice: --quick rms-vs-speed speed step
+  paper_quick_branch_step_hz: 0.25     # our choice: --quick branch-study frequency step
