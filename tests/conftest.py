@@ -1,9 +1,86 @@
-"""Session-wide fixtures: one private ROS domain per test run, localhost-only discovery."""
+"""Session-wide fixtures: one private ROS domain per test run, localhost-only discovery, and one
+temp dir per run that nothing outlives.
+
+Temp files: the run gets its own directory (rig-tests-XXXX in the system temp dir). TMPDIR points
+into it for this process and every process a test starts, pytest's tmp_path lives in it, and every
+`rig launch` a test starts through rigtest.rig gets a --log-dir in it. After each test, an entry the
+test left directly in that directory (a launcher's rig-launch-* work dir, a rig-chromium-* profile:
+the project's `rig-` names) fails the test; other leftovers (third-party scratch dirs) are removed
+and listed in the summary. At the end the directory is removed; a failed run keeps it (the launch
+logs) and names it. RIG_KEEP_TEST_TMP=1 keeps it always.
+"""
 import os
+import shutil
+import tempfile
 
 import pytest
 
 from deltawing_bringup.ros_env import pick_domain_id, private_env
+
+PROJECT_PREFIX = 'rig-'   # temp names the project's code and test helpers create
+_RUN = {'dir': None, 'others': []}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_configure(config):
+    """Before pytest sets up tmp_path: this run's temp dir, TMPDIR and pytest's basetemp in it."""
+    if _RUN['dir'] is not None:
+        return
+    run_dir = tempfile.mkdtemp(prefix='rig-tests-')
+    _RUN['dir'] = run_dir
+    os.environ['TMPDIR'] = run_dir
+    tempfile.tempdir = None          # gettempdir() reads TMPDIR again
+    if not config.option.basetemp:
+        config.option.basetemp = os.path.join(run_dir, 'pytest')
+    from rigtest import rig
+    rig.LOG_ROOT = os.path.join(run_dir, 'launch-logs')
+
+
+def _kept() -> set:
+    """Entries of the run dir that are ours by design (pytest's tmp_path root, launch logs)."""
+    return {'pytest', 'launch-logs'}
+
+
+def _new_entries(before: set) -> list:
+    run_dir = _RUN['dir']
+    return sorted(set(os.listdir(run_dir)) - before - _kept()) if run_dir and os.path.isdir(run_dir) else []
+
+
+def _remove(names) -> None:
+    for name in names:
+        path = os.path.join(_RUN['dir'], name)
+        if os.path.isdir(path) and not os.path.islink(path):
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            try:
+                os.unlink(path)
+            except OSError:
+                pass
+
+
+def pytest_sessionfinish(session, exitstatus):
+    run_dir = _RUN['dir']
+    if not run_dir or not os.path.isdir(run_dir):
+        return
+    left = _new_entries(set())
+    ours = [n for n in left if n.startswith(PROJECT_PREFIX)]
+    if ours:   # left by a session- or module-scoped fixture's teardown
+        _RUN['others'].append(f'(session end) {", ".join(ours)}: the project\'s temp dirs left behind')
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+    failed = session.exitstatus not in (pytest.ExitCode.OK, pytest.ExitCode.NO_TESTS_COLLECTED)
+    if failed or os.environ.get('RIG_KEEP_TEST_TMP') == '1':
+        _RUN['kept'] = True
+    else:
+        shutil.rmtree(run_dir, ignore_errors=True)
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _RUN['others']:
+        terminalreporter.section('temp files left by tests (removed)')
+        for line in _RUN['others']:
+            terminalreporter.write_line(line)
+    if _RUN.get('kept'):
+        terminalreporter.write_line(f'test temp dir kept (launch logs, tmp_path): {_RUN["dir"]}')
 
 
 @pytest.fixture(scope='session')
@@ -19,8 +96,23 @@ def ros_env(ros_domain_id):
 
 
 @pytest.fixture(autouse=True)
-def _reap_processes():
-    """After each test: stop any process it started and left running (tests/rigtest/procs.py)."""
+def _reap_processes(request):
+    """After each test: stop any process it started and left running (tests/rigtest/procs.py),
+    then fail the test if it left one of the project's temp dirs (rig-launch-*, rig-chromium-*)
+    in the run's temp dir; other leftovers are removed and listed in the summary."""
+    run_dir = _RUN['dir']
+    before = set(os.listdir(run_dir)) if run_dir and os.path.isdir(run_dir) else set()
     yield
     from rigtest.procs import reap
     reap()
+    left = _new_entries(before)
+    if not left:
+        return
+    _remove(left)
+    ours = [n for n in left if n.startswith(PROJECT_PREFIX)]
+    others = [n for n in left if not n.startswith(PROJECT_PREFIX)]
+    if others:
+        _RUN['others'].append(f'{request.node.nodeid}: {", ".join(others)}')
+    if ours:
+        pytest.fail(f'the test left {", ".join(ours)} in the temp dir {run_dir} (give launches a --log-dir '
+                    'under tmp_path, remove what the test creates)', pytrace=False)
