@@ -3,6 +3,7 @@ import re
 
 import pytest
 import yaml
+from deltawing_contract.settings import SettingsError
 
 from delta_wing_sim.structure.params import (StructureParams, default_config_path,
                                              load_structure_params)
@@ -45,10 +46,38 @@ def test_loader_rejects_unknown_keys_and_bad_options(tmp_path):
     """Reference: fail loudly on typos (no silent default)."""
     f = tmp_path / "s.yaml"
     f.write_text(yaml.safe_dump({"m_xz": 3}))
-    with pytest.raises(KeyError):
+    with pytest.raises(SettingsError, match=r"s\.yaml:1: m_xz: unknown key \(did you mean 'm_xy'\?\)"):
         load_structure_params(f)
     with pytest.raises(ValueError):
         StructureParams(inplane_option="full")
     f.write_text("youngs_modulus_pa: 3.0e9\nn_modes: 6\n")
     p = load_structure_params(f)
     assert p.youngs_modulus_pa == 3.0e9 and p.n_modes == 6 and isinstance(p.n_modes, int)
+
+
+@pytest.mark.parametrize("text, where", [
+    ("n_modes: 10\nn_modes: 12\n", r":2: n_modes: duplicated key \(first given on line 1\)"),
+    ("poisson: 0.45\ndensity_kg_m3: heavy\n", r":2: density_kg_m3: must be a number, got str"),
+    ("n_modes: 2.5\n", r":1: n_modes: must be an integer, got float 2.5"),
+    ("thickness_m: -0.002\n", r":1: thickness_m: must be > 0 m, got -0.002"),
+    ("inplane_option: full\n", r":1: inplane_option: must be one of 'modes', 'exact'"),
+    ("clamp_start_frac: 0.5\nclamp_end_frac: 0.4\n", r":2: clamp_end_frac: must be > clamp_start_frac"),
+])
+def test_loader_names_file_line_and_key(tmp_path, text, where):
+    """Reference: issue 13 item 3, every refusal names file:line: key (strict loader)."""
+    f = tmp_path / "structure.yaml"
+    f.write_text(text)
+    with pytest.raises(SettingsError, match=re.escape(str(f)) + where):
+        load_structure_params(f)
+
+
+def test_loader_takes_integers_for_floats_and_null_target(tmp_path):
+    """Reference: issue 13 item 3 (integers accepted where floats are expected)."""
+    f = tmp_path / "structure.yaml"
+    f.write_text("density_kg_m3: 1200\ntarget_first_frequency_hz: null\n")
+    p = load_structure_params(f)
+    assert p.density_kg_m3 == 1200.0 and isinstance(p.density_kg_m3, float)
+    assert p.target_first_frequency_hz is None
+    assert load_structure_params(f, n_modes=6).n_modes == 6
+    with pytest.raises(SettingsError, match="overrides: n_modes: must be an integer"):
+        load_structure_params(f, n_modes="six")

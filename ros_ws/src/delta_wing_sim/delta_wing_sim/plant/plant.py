@@ -19,11 +19,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from ..aero.system import AeroSystem
 from ..structure.model import build_structure
-from ..structure.params import StructureParams
+from ..structure.params import StructureParams, load_structure_params
 from . import kernel
 from .aero_form import AeroForm, full_form, rom_form
 from .structure_form import hessian_form, structure_form
@@ -31,13 +30,29 @@ from .structure_form import hessian_form, structure_form
 CONFIG_PATH = Path(__file__).resolve().parents[2] / "config" / "plant.yaml"
 
 
+def shipped_config_path() -> Path:
+    """The package's plant.yaml: source tree, else the installed share/delta_wing_sim/config."""
+    if CONFIG_PATH.exists():
+        return CONFIG_PATH
+    from ament_index_python.packages import get_package_share_directory  # pragma: no cover
+    return Path(get_package_share_directory("delta_wing_sim")) / "config" / "plant.yaml"
+
+
 def load_config(path: Path | None = None) -> dict:
-    """plant.yaml as a dict (``plant`` and ``analyses`` sections)."""
-    p = Path(path) if path else CONFIG_PATH
-    if not p.exists():   # installed layout: share/delta_wing_sim/config
-        from ament_index_python.packages import get_package_share_directory  # pragma: no cover
-        p = Path(get_package_share_directory("delta_wing_sim")) / "config" / "plant.yaml"
-    return yaml.safe_load(p.read_text())
+    """plant.yaml as a dict (``plant`` and ``analyses`` sections), read strictly.
+
+    ``path``: a plant.yaml in place of the shipped one; the keys it gives replace the shipped
+    file's, keys it leaves out keep the shipped values (so a partial file works too). Unknown
+    keys, wrong types and out-of-range values raise ``SettingsError`` (a ValueError) naming the
+    file, the line and the key (schema: ``config_schema.PLANT_YAML``).
+    """
+    from deltawing_contract.settings import load_yaml_strict
+
+    from .config_schema import PLANT_YAML
+    base = shipped_config_path()
+    if path is None or Path(path).resolve() == base.resolve():
+        return load_yaml_strict(base, PLANT_YAML)
+    return load_yaml_strict(base, PLANT_YAML, overlay=Path(path))
 
 
 @dataclass(frozen=True)
@@ -57,9 +72,14 @@ class PlantConfig:
 
     @classmethod
     def from_yaml(cls, path=None, **overrides) -> "PlantConfig":
+        """plant.yaml's ``plant`` section (strict: ``load_config``) with keyword overrides."""
         d = dict(load_config(path)["plant"])
+        unknown = sorted(set(overrides) - set(cls.__dataclass_fields__))
+        if unknown:
+            raise TypeError(f"PlantConfig has no option(s) {unknown}; known: "
+                            f"{sorted(cls.__dataclass_fields__)}")
         d.update(overrides)
-        return cls(**{k: v for k, v in d.items() if k in cls.__dataclass_fields__})
+        return cls(**d)
 
 
 @dataclass
@@ -269,14 +289,22 @@ class Plant:
 
 
 def build_plant(U: float | None = None, config: PlantConfig | None = None, model=None,
-                system: AeroSystem | None = None, **overrides) -> Plant:
-    """A plant from plant.yaml (+ overrides) with the cached structural model and lattice."""
+                system: AeroSystem | None = None, structure=None, **overrides) -> Plant:
+    """A plant from plant.yaml (+ overrides) with the cached structural model and lattice.
+
+    The structural model is built from ``structure`` (StructureParams, or the path of a
+    structure.yaml), by default from the shipped config/structure.yaml (or
+    $DELTAWING_STRUCTURE_CONFIG), the file ``rig modes`` reports; plant.yaml's inplane_option
+    selects the in-plane variant.
+    """
     cfg = config or PlantConfig.from_yaml(**overrides)
     if config is not None and overrides:
         cfg = replace(cfg, **overrides)
     if U is not None:
         cfg = replace(cfg, U=float(U))
     if model is None:
-        model = build_structure(StructureParams().replace(inplane_option=cfg.inplane_option))
+        params = structure if isinstance(structure, StructureParams) else \
+            load_structure_params(structure)
+        model = build_structure(params.replace(inplane_option=cfg.inplane_option))
     system = system or AeroSystem(model)
     return Plant(model, system, cfg)

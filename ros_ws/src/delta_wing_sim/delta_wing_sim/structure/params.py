@@ -13,8 +13,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-import yaml
-
 #: Bump when a change in the code changes what a given parameter set builds (invalidates caches).
 MODEL_VERSION = "structure-1"
 
@@ -72,23 +70,67 @@ def default_config_path() -> Path:
     env = os.environ.get("DELTAWING_STRUCTURE_CONFIG")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[2] / "config" / "structure.yaml"
+    p = Path(__file__).resolve().parents[2] / "config" / "structure.yaml"
+    if not p.exists():   # installed layout: share/delta_wing_sim/config
+        from ament_index_python.packages import get_package_share_directory  # pragma: no cover
+        p = Path(get_package_share_directory("delta_wing_sim")) / "config" / "structure.yaml"
+    return p
+
+
+def _schema():
+    """The keys of structure.yaml: the dataclass fields, typed and ranged (deltawing_contract)."""
+    from deltawing_contract.settings import Choice, Float, Int, Schema
+
+    d = StructureParams()
+    pos = dict(min=0.0, min_exclusive=True)
+    frac = dict(min=0.0, max=1.0)
+    fields = {
+        'root_chord_m': Float(d.root_chord_m, unit='m', **pos),
+        'span_m': Float(d.span_m, unit='m', **pos),
+        'thickness_m': Float(d.thickness_m, unit='m', **pos),
+        'poisson': Float(d.poisson, min=0.0, max=0.5, max_exclusive=True),
+        'density_kg_m3': Float(d.density_kg_m3, unit='kg/m^3', **pos),
+        'youngs_modulus_pa': Float(d.youngs_modulus_pa, unit='Pa', **pos),
+        'target_first_frequency_hz': Float(d.target_first_frequency_hz, optional=True, unit='Hz',
+                                           **pos),
+        'clamp_start_frac': Float(d.clamp_start_frac, **frac),
+        'clamp_end_frac': Float(d.clamp_end_frac, **frac),
+        'damping_ratio': Float(d.damping_ratio, min=0.0, max=1.0, max_exclusive=True),
+        'n_modes': Int(d.n_modes, min=1),
+        'mesh_divisions': Int(d.mesh_divisions, min=2),
+        'clamp_refinement_levels': Int(d.clamp_refinement_levels, min=0),
+        'clamp_refinement_radius_frac': Float(d.clamp_refinement_radius_frac, **pos),
+        'quadrature_order': Int(d.quadrature_order, min=1),
+        'inplane_element_order': Int(d.inplane_element_order, min=1),
+        'inplane_option': Choice(('modes', 'exact'), d.inplane_option),
+        'm_xy': Int(d.m_xy, min=1),
+        'inplane_basis': Choice(('vector', 'split'), d.inplane_basis),
+        'measurement_x_frac': Float(d.measurement_x_frac, **frac),
+        'measurement_y_frac': Float(d.measurement_y_frac, **frac),
+    }
+    missing = {f.name for f in dataclasses.fields(StructureParams)} ^ set(fields)
+    assert not missing, f'structure.yaml schema and StructureParams differ: {sorted(missing)}'
+
+    def clamp_order(v):
+        if not v['clamp_start_frac'] < v['clamp_end_frac']:
+            return 'clamp_end_frac', (f"must be > clamp_start_frac = {v['clamp_start_frac']:g}, "
+                                      f"got {v['clamp_end_frac']:g}")
+        return None
+    return Schema(fields, checks=(clamp_order,))
 
 
 def load_structure_params(path: Optional[os.PathLike] = None, **overrides) -> StructureParams:
-    """Read StructureParams from YAML (keys = field names); unknown keys are an error."""
+    """Read StructureParams from YAML (keys = field names), strictly (deltawing_contract.settings).
+
+    A key the file does not give keeps the dataclass default (= the shipped structure.yaml); an
+    unknown key, a wrong type or an out-of-range value raises SettingsError (a ValueError) naming
+    the file, the line and the key. ``overrides`` (field=value) are checked the same way.
+    """
+    from deltawing_contract.settings import check_mapping, load_yaml_strict
+
+    schema = _schema()
     path = Path(path) if path is not None else default_config_path()
-    values = {}
-    if path.exists():
-        with open(path) as fh:
-            values = yaml.safe_load(fh) or {}
-    names = {f.name for f in dataclasses.fields(StructureParams)}
-    unknown = set(values) - names
-    if unknown:
-        raise KeyError(f"unknown structure parameters in {path}: {sorted(unknown)}")
-    values.update(overrides)
-    types = {f.name: type(f.default) for f in dataclasses.fields(StructureParams)}
-    for k, v in values.items():
-        if v is not None and types[k] in (float, int) and not isinstance(v, bool):
-            values[k] = types[k](float(v)) if types[k] is int else float(v)
+    values = load_yaml_strict(path, schema)
+    if overrides:
+        values = check_mapping(overrides, schema, source='overrides', base=values)
     return StructureParams(**values)
