@@ -58,3 +58,114 @@ def test_eigenvalue_flutter_speed_equals_time_simulation_switch(rom, uf):
     u0 = lo - s_lo * (hi - lo) / (s_hi - s_lo)
     assert abs(u0 - U) < 0.05
     assert abs(s_hi - growth(rom, hi)[0]) < 0.05 * abs(growth(rom, hi)[0])
+
+
+# -- the command line: settings from plant.yaml, strict --config, help, progress ------------------
+
+ANALYSES = ("modes", "aero", "flutter", "lco", "harmonic", "sweep", "rms-vs-speed")
+
+
+def _rig(*argv, **kw):
+    """The ./rig dispatcher (deltawing_bringup.cli) in a subprocess, without the set-up check."""
+    import subprocess
+    import sys
+    return subprocess.run([sys.executable, "-m", "deltawing_bringup.cli", *argv],
+                          capture_output=True, text=True, timeout=300, **kw)
+
+
+def test_flutter_config_with_unknown_key_exits_2_naming_it(tmp_path):
+    """Reference: issue 13 'must show': ./rig flutter --config F --json, F = plant.yaml plus one
+    unknown key, exits 2 with one line naming the file, line and key (no traceback)."""
+    from pathlib import Path
+    shipped = Path(__file__).resolve().parents[2] / "ros_ws/src/delta_wing_sim/config/plant.yaml"
+    lines = shipped.read_text().splitlines()
+    at = lines.index("analyses:") + 1
+    lines.insert(at, "  lco_sped_m_s: 44.0")
+    f = tmp_path / "plant.yaml"
+    f.write_text("\n".join(lines) + "\n")
+    r = _rig("flutter", "--config", str(f), "--json")
+    assert r.returncode == 2, r.stderr
+    assert r.stdout == ""
+    assert r.stderr.splitlines() == [
+        f"rig flutter: {f}:{at + 1}: analyses.lco_sped_m_s: unknown key (did you mean "
+        f"'lco_speed_m_s'?); known: " + r.stderr.split("known: ", 1)[1].strip()]
+    assert "Traceback" not in r.stderr
+
+
+def test_flutter_config_values_are_used(tmp_path, capsys):
+    """Reference: the shipped run's flutter point (docs/plant.md 39.16 m/s): a --config grid that
+    does not bracket it finds none; an integer grid [35, 45, 5] is taken as floats and brackets it."""
+    import argparse
+    import json
+
+    from delta_wing_sim.analyses import flutter
+    parser = argparse.ArgumentParser()
+    flutter.add_arguments(parser)
+    f = tmp_path / "plant.yaml"
+    f.write_text("analyses:\n  flutter_speeds_m_s: [10, 30, 10]\n")
+    assert flutter.run(parser.parse_args(["--config", str(f), "--json", "--no-full"])) == 0
+    assert json.loads(capsys.readouterr().out)["flutter_speed_mps"] is None
+    f.write_text("analyses:\n  flutter_speeds_m_s: [35, 45, 5]\n")
+    assert flutter.run(parser.parse_args(["--config", str(f), "--json", "--no-full"])) == 0
+    assert 38.0 < json.loads(capsys.readouterr().out)["flutter_speed_mps"] < 40.5
+
+
+@pytest.mark.parametrize("name", ANALYSES)
+def test_analysis_help_units_defaults_and_docs(name):
+    """Reference: issue 13 item 5: every option has help text; defaults are shown
+    (ArgumentDefaultsHelpFormatter) and the plant values come from plant.yaml (FromConfig, not
+    argparse literals); help names docs/ pages, not the brief; every command takes --config."""
+    import argparse
+    import importlib
+
+    from deltawing_bringup.cli import COMMANDS
+
+    from delta_wing_sim.analyses.common import FromConfig
+    module = importlib.import_module(COMMANDS[name][0])
+    parser = argparse.ArgumentParser(formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    module.add_arguments(parser)
+    opts = [a for a in parser._actions if a.option_strings and a.dest != "help"]
+    assert "--config" in [s for a in opts for s in a.option_strings]
+    for a in opts:
+        assert a.help, f"{name} {a.option_strings} has no help"
+        if isinstance(a.default, (int, float)) and not isinstance(a.default, bool):
+            assert a.dest in ("workers",), f"{name} {a.option_strings}: literal default {a.default}"
+    text = parser.format_help()
+    assert "docs/" in text and "brief" not in text.lower()
+    if name not in ("modes",):
+        assert any(isinstance(a.default, FromConfig) for a in opts)
+        assert "(plant.yaml " in text
+
+
+def test_progress_on_a_terminal_only_and_never_with_json():
+    """Reference: issue 13 item 5: long analyses show progress on a terminal (stderr a pty here)
+    and stay quiet with --json (stdout is the JSON object alone)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    master, slave = os.openpty()
+    try:
+        argv = ("lco", "--duration", "0.6", "--window", "0.2")
+        p = subprocess.run([sys.executable, "-m", "deltawing_bringup.cli", *argv],
+                           stdout=subprocess.PIPE, stderr=slave, text=True, timeout=300)
+        os.close(slave)
+        slave = None
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen += chunk
+        assert p.returncode == 0 and "U = 44.0 m/s" in p.stdout
+        assert b"lco at 44 m/s" in seen
+    finally:
+        os.close(master)
+        if slave is not None:
+            os.close(slave)
+    r = _rig("lco", "--duration", "0.6", "--window", "0.2", "--json")
+    assert r.returncode == 0 and r.stderr == ""
+    assert json.loads(r.stdout)["speed_mps"] == 44.0

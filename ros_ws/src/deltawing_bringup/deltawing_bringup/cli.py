@@ -57,7 +57,8 @@ def main(argv=None) -> int:
     except ImportError as exc:
         print(f"rig {name}: cannot load {module_name}: {exc}", file=sys.stderr)
         return 1
-    parser = argparse.ArgumentParser(prog=f'rig {name}', description=text)
+    parser = argparse.ArgumentParser(prog=f'rig {name}', description=text,
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     module.add_arguments(parser)
     args = parser.parse_args(rest)
     return int(module.run(args) or 0)

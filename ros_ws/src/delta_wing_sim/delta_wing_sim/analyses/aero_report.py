@@ -1,7 +1,7 @@
 """``./rig aero``: vortex-lattice facts of the default delta lattice (issue 4).
 
 Prints the steady lift slope (wall image, true half-wing area), the lattice
-size, the retained ROM eigenvalues (discrete-time z, R_a = 9, greedy rule of
+size, the retained ROM eigenvalues (discrete-time z, R_a = plant.yaml rom_modes, greedy rule of
 ``aero.rom`` applied to the gust input and rigid plunge/pitch loads) and the
 ROM-vs-full-order error on the paper's sweep gust for several R_a.  The
 eigen-analysis is cached on disk (``aero.cache``), so a second run is fast.
@@ -15,12 +15,17 @@ import sys
 import time
 
 from ..aero import analysis, cache, lattice, pencil, rom
+from . import common
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = ("The vortex lattice and its reduced-order model: docs/plant.md (sections "
+                     "The discrete-time system, Results).")
+    common.add_config_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--ra", type=int, default=rom.DEFAULT_RA,
-                        help="retained aerodynamic modes for the reported eigenvalues")
+    parser.add_argument("--ra", type=int, metavar="N", default=common.FromConfig("plant.rom_modes"),
+                        help=common.key_help("plant.rom_modes", "the reported eigenvalues and the "
+                                             "R_a the plant runs with"))
 
 
 def report() -> dict:
@@ -50,12 +55,15 @@ def report() -> dict:
     }
 
 
+#: R_a of the report; run() sets it from --ra, whose default is plant.yaml plant.rom_modes (the
+#: plant's R_a). rom.DEFAULT_RA is only the library's default for direct calls.
 RA = rom.DEFAULT_RA
 
 
+@common.command("aero")
 def run(args: argparse.Namespace) -> int:
     global RA
-    RA = int(getattr(args, "ra", rom.DEFAULT_RA))
+    RA = int(getattr(args, "ra", None) or args.settings["plant"]["rom_modes"])
     r = report()
     if getattr(args, "json", False):
         print(json.dumps(r))

@@ -1,19 +1,33 @@
-"""Shared helpers of the plant analyses: ranges, plant construction from CLI args, output."""
+"""Shared helpers of the plant analyses: ranges, settings, plant construction from CLI args, output.
+
+Settings: every command-line default of the analyses comes from config/plant.yaml (``FromConfig``:
+resolved when the command runs, from the ``--config`` file if one is given, else from the shipped
+file; the help shows the shipped value and its key). ``--config FILE`` is read strictly (one line
+``file:line: key: reason`` and exit 2 on an unknown key, a wrong type or a bad value): the keys it
+gives replace the shipped file's, keys it leaves out keep the shipped values. ``--structure FILE``
+is a structure.yaml in place of the shipped one (what ``rig modes --config`` reports).
+"""
 from __future__ import annotations
 
 import argparse
+import functools
 import json
+import sys
+from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from deltawing_contract.settings import Schema, SettingsError
 
 from ..plant import build_plant
-from ..plant.plant import load_config
+from ..plant.config_schema import PLANT_YAML
+from ..plant.plant import PlantConfig, RunResult, load_config
 
 
-def analysis_defaults() -> dict:
-    """The ``analyses`` section of config/plant.yaml."""
-    return load_config()["analyses"]
+def analysis_defaults(config=None) -> dict:
+    """The ``analyses`` section of config/plant.yaml (or of ``config`` over it), read strictly."""
+    return load_config(config)["analyses"]
 
 
 def parse_range(text: str) -> np.ndarray:
@@ -30,20 +44,144 @@ def grid(triple) -> np.ndarray:
     return parse_range(f"{a}:{b}:{s}")
 
 
+def range_text(triple) -> str:
+    """[start, stop, step] as the START:STOP:STEP text the range options take."""
+    return ":".join(f"{float(v):g}" for v in triple)
+
+
+def list_text(values) -> str:
+    """[a, b, c] as the 'a,b,c' text the list options take."""
+    return ",".join(f"{float(v):g}" for v in values)
+
+
+# -- defaults from plant.yaml ---------------------------------------------------------------------
+
+def _field(key: str):
+    spec: Schema = PLANT_YAML
+    for part in key.split("."):
+        spec = spec.fields[part]
+    return spec
+
+
+class FromConfig:
+    """An argparse default taken from plant.yaml when the command runs (see ``resolve``).
+
+    ``key``: 'section.name' in plant.yaml; ``convert``: value -> what the option holds (e.g. a
+    [start, stop, step] list -> 'START:STOP:STEP'). str() (what --help shows) is the shipped value
+    with its unit and key.
+    """
+
+    def __init__(self, key: str, convert=None):
+        self.key, self.convert = key, convert
+        _field(key)                       # a typo here fails at import, not at run time
+
+    def value(self, cfg: dict):
+        section, name = self.key.split(".")
+        v = cfg[section][name]
+        return self.convert(v) if self.convert else v
+
+    def __str__(self) -> str:
+        section, name = self.key.split(".")
+        try:
+            raw = load_config()[section][name]
+        except (SettingsError, OSError) as exc:   # help still prints with a broken shipped file
+            return f"plant.yaml {self.key} ({exc})"
+        unit = getattr(_field(self.key), "unit", "")
+        given = f"{_show(raw)}{' ' + unit if unit else ''}"
+        if self.convert is None:
+            return f"{given} (plant.yaml {self.key})"
+        return f"{_show(self.convert(raw))} (from plant.yaml {self.key} = {given})"
+
+    __repr__ = __str__
+
+
+def _show(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list):
+        return "[" + ", ".join(_show(x) for x in v) + "]"
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def key_help(key: str, extra: str = "") -> str:
+    """Help text of an option from the plant.yaml schema: meaning, unit; the default is appended
+    by argparse.ArgumentDefaultsHelpFormatter."""
+    f = _field(key)
+    unit = f" [{f.unit}]" if getattr(f, "unit", "") else ""
+    return f"{f.help}{unit}{'; ' + extra if extra else ''}"
+
+
+def resolve(args) -> dict:
+    """Read the settings (``--config`` over the shipped plant.yaml, strictly) and put them in place
+    of every FromConfig default of ``args``; returns the whole plant.yaml dict."""
+    cfg = load_config(getattr(args, "config", None))
+    for name, value in vars(args).items():
+        if isinstance(value, FromConfig):
+            setattr(args, name, value.value(cfg))
+    args.settings = cfg
+    return cfg
+
+
+def command(prog: str):
+    """Decorator of a command's run(args): settings resolved first; a refused settings file (or
+    option value) is one line on stderr and exit code 2, no traceback."""
+    def wrap(fn):
+        @functools.wraps(fn)
+        def run(args) -> int:
+            try:
+                resolve(args)
+                return fn(args)
+            except SettingsError as exc:
+                print(f"rig {prog}: {exc}", file=sys.stderr)
+                return 2
+        return run
+    return wrap
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", metavar="FILE", default=None,
+                        help="a plant.yaml read in place of the shipped config/plant.yaml (strictly: "
+                             "an unknown key or a bad value stops with file:line: key); keys it "
+                             "leaves out keep the shipped values")
+    parser.add_argument("--structure", metavar="FILE", default=None,
+                        help="a structure.yaml in place of the shipped config/structure.yaml "
+                             "(plate parameters, docs/structure.md)")
+
+
 def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--linear", action="store_true", help="linear structure (F_N = 0)")
-    parser.add_argument("--inplane", choices=("modes", "exact"), default="modes",
-                        help="in-plane model of the von Karman force (brief s.2)")
-    parser.add_argument("--form", choices=("rom", "full"), default="rom",
-                        help="aerodynamics: ROM (R_a modes + static correction) or full order")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_config_arguments(parser)
+    parser.add_argument("--linear", action="store_true",
+                        default=FromConfig("plant.nonlinear", lambda v: not v),
+                        help="linear structure (F_N = 0) instead of the von Karman plate "
+                             "(docs/plant.md)")
+    parser.add_argument("--inplane", choices=("modes", "exact"),
+                        default=FromConfig("plant.inplane_option"),
+                        help=key_help("plant.inplane_option", "docs/structure.md"))
+    parser.add_argument("--form", choices=("rom", "full"), default=FromConfig("plant.form"),
+                        help=key_help("plant.form", "docs/plant.md"))
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object on stdout (no progress bar)")
     parser.add_argument("--plot", metavar="DIR", default=None, help="write PNG plots into DIR")
 
 
-def plant_from_args(args, U: float):
-    return build_plant(U=U, nonlinear=not getattr(args, "linear", False),
-                       inplane_option=getattr(args, "inplane", "modes"),
-                       form=getattr(args, "form", "rom"))
+def _opt(args, name, default):
+    v = getattr(args, name, default)
+    return default if isinstance(v, FromConfig) else v
+
+
+def plant_config(args, **overrides) -> PlantConfig:
+    """PlantConfig of plant.yaml (the --config file over the shipped one) with the CLI choices."""
+    cfg = PlantConfig.from_yaml(getattr(args, "config", None))
+    linear = _opt(args, "linear", not cfg.nonlinear)
+    changes = dict(nonlinear=not linear, inplane_option=_opt(args, "inplane", cfg.inplane_option),
+                   form=_opt(args, "form", cfg.form))
+    changes.update(overrides)
+    return replace(cfg, **changes)
+
+
+def plant_from_args(args, U: float, **overrides):
+    return build_plant(U=U, config=plant_config(args, **overrides),
+                       structure=getattr(args, "structure", None))
 
 
 def emit(args, result: dict, text_lines) -> None:
@@ -61,6 +199,51 @@ def plot_dir(args) -> Path | None:
     p = Path(d)
     p.mkdir(parents=True, exist_ok=True)
     return p
+
+
+# -- progress -------------------------------------------------------------------------------------
+
+def show_progress(args) -> bool:
+    """A progress bar only on a terminal (stderr) and never with --json."""
+    return not getattr(args, "json", False) and sys.stderr.isatty()
+
+
+@contextmanager
+def progress(args, label: str, total: float):
+    """A rich progress bar on stderr (see ``show_progress``); yields advance(n=1)."""
+    if not show_progress(args):
+        yield lambda n=1: None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
+    with Progress(TextColumn(f"[bold]{label}[/]"), BarColumn(), TaskProgressColumn(),
+                  TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task(label, total=total)
+        yield lambda n=1: bar.advance(task, n)
+
+
+def run_gust(plant, gust, progress=None, pieces: int = 50) -> RunResult:
+    """plant.run(gust) without mode histories; with ``progress(n_samples)``, in pieces so a bar
+    can move (the plant keeps its state between calls, so the result is the same)."""
+    if progress is None:
+        return plant.run(gust, record_modes=False)
+    gust = np.asarray(gust, float)
+    edges = np.linspace(0, gust.size, max(1, pieces) + 1).astype(int)
+    parts = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b <= a:
+            continue
+        r = plant.run(gust[a:b], record_modes=False)
+        parts.append(r)
+        progress(b - a)
+        if r.status != 0:
+            break
+    if not parts:
+        return plant.run(gust[:0], record_modes=False)
+    last = parts[-1]
+    return RunResult(plant.dt, np.concatenate([p.w_over_h for p in parts]),
+                     np.concatenate([p.w_dot_m_s for p in parts]), None, None, last.status,
+                     last.reason)
 
 
 def pyplot():

@@ -19,8 +19,10 @@ from .spectrum import amplitude_at
 
 
 def branch(system, freqs, amplitude_deg: float, settle_s: float, measure_s: float,
-           keep_series: bool = False) -> list[dict]:
-    """Step through ``freqs`` in the given order from the system's current state."""
+           keep_series: bool = False, progress=None) -> list[dict]:
+    """Step through ``freqs`` in the given order from the system's current state.
+
+    ``progress(n)``: called once per frequency step (a progress bar)."""
     fs = 1.0 / system.dt
     phase = 0.0
     out = []
@@ -39,6 +41,8 @@ def branch(system, freqs, amplitude_deg: float, settle_s: float, measure_s: floa
         if r.status != 0:
             row.update(rms=float("nan"), a1=float("nan"), a2=float("nan"), a3=float("nan"))
             out.append(row)
+            if progress is not None:
+                progress(len(freqs) - len(out) + 1)   # the steps left are not run
             break
         w = r.w_over_h[-n_meas:]
         row.update(rms=float(np.sqrt(np.mean(w * w))), mean=float(np.mean(w)),
@@ -47,14 +51,18 @@ def branch(system, freqs, amplitude_deg: float, settle_s: float, measure_s: floa
         if keep_series:
             row["series"] = w.copy()
         out.append(row)
+        if progress is not None:
+            progress(1)
     return out
 
 
 def up_down(system, freqs, amplitude_deg: float, settle_s: float, measure_s: float,
-            keep_series: bool = False) -> dict:
-    """Up branch from rest, then the down branch continuing from the up branch's last state."""
+            keep_series: bool = False, progress=None) -> dict:
+    """Up branch from rest, then the down branch continuing from the up branch's last state.
+
+    ``progress(n)``: called once per frequency step of either branch (2 len(freqs) in all)."""
     freqs = np.sort(np.asarray(freqs, float))
     system.reset()
-    up = branch(system, freqs, amplitude_deg, settle_s, measure_s, keep_series)
-    down = branch(system, freqs[::-1], amplitude_deg, settle_s, measure_s, keep_series)
+    up = branch(system, freqs, amplitude_deg, settle_s, measure_s, keep_series, progress)
+    down = branch(system, freqs[::-1], amplitude_deg, settle_s, measure_s, keep_series, progress)
     return {"up": up, "down": down}

@@ -28,9 +28,19 @@ def growth(plant, U: float):
     return float(s[i].real), float(abs(s[i].imag) / (2 * np.pi)), s
 
 
-def flutter_point(plant, speeds) -> dict:
-    """Flutter speed and frequency: bracket on ``speeds``, then Brent on max sigma(U)."""
-    sig = [growth(plant, U)[0] for U in speeds]
+def _tick(progress):
+    return progress if progress is not None else (lambda n=1: None)
+
+
+def flutter_point(plant, speeds, progress=None) -> dict:
+    """Flutter speed and frequency: bracket on ``speeds``, then Brent on max sigma(U).
+
+    ``progress(n)``: called once per grid speed (a progress bar)."""
+    tick = _tick(progress)
+    sig = []
+    for U in speeds:
+        sig.append(growth(plant, U)[0])
+        tick(1)
     for k in range(1, len(speeds)):
         if sig[k - 1] < 0 <= sig[k]:
             Uf = brentq(lambda U: growth(plant, U)[0], speeds[k - 1], speeds[k], xtol=1e-4)
@@ -74,13 +84,25 @@ def _eig_s(plant, U):
     return np.log(lam.astype(complex)) / L.dt, Q
 
 
-def flutter_analysis(plant, speeds, full_plant=None) -> dict:
-    """V-g data on ``speeds`` and the flutter point (ROM plant); the full order's if given."""
-    res = flutter_point(plant, speeds)
+def fine_speeds(speeds) -> np.ndarray:
+    """The 0.5 m/s grid from 1 m/s the branches are tracked on."""
+    return np.arange(1.0, float(np.max(speeds)) + 1e-9, 0.5)
+
+
+def flutter_analysis(plant, speeds, full_plant=None, progress=None) -> dict:
+    """V-g data on ``speeds`` and the flutter point (ROM plant); the full order's if given.
+
+    ``progress(n)``: called per grid speed, per branch-tracking speed and per full-order speed."""
+    tick = _tick(progress)
+    res = flutter_point(plant, speeds, tick)
     # branches on a fine grid from near zero speed, so nearest-neighbour tracking does not
     # jump to the aero eigenvalues (whose s = ln z U / dx sweep with U)
-    fine = np.arange(1.0, float(np.max(speeds)) + 1e-9, 0.5)
-    branches = track_modes(plant.model, [_eig_s(plant, U) for U in fine])
+    fine = fine_speeds(speeds)
+    eigs = []
+    for U in fine:
+        eigs.append(_eig_s(plant, U))
+        tick(1)
+    branches = track_modes(plant.model, eigs)
     # reported from the V-g grid's first speed: below ~5 m/s dt = dx/U is so long that the
     # trapezoidal rule warps the higher structural frequencies (2/dt atan(omega dt/2))
     show = fine >= float(np.min(speeds)) - 1e-9
@@ -90,7 +112,7 @@ def flutter_analysis(plant, speeds, full_plant=None) -> dict:
     res["branches_damping_ratio"] = (-branches.real / np.abs(branches)).tolist()
     if full_plant is not None and res["flutter_speed_mps"] is not None:
         Uf = res["flutter_speed_mps"]
-        fp = flutter_point(full_plant, [0.95 * Uf, 1.05 * Uf])
+        fp = flutter_point(full_plant, [0.95 * Uf, 1.05 * Uf], tick)
         res["full_order"] = fp
     return res
 
@@ -122,21 +144,26 @@ def plot(res: dict, out) -> list:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = "Results and V-g / V-f plots: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    parser.add_argument("--speeds", default=None, help="V-g grid START:STOP:STEP (plant.yaml)")
-    parser.add_argument("--no-full", action="store_true", help="skip the full-order check")
+    parser.add_argument("--speeds", metavar="START:STOP:STEP",
+                        default=common.FromConfig("analyses.flutter_speeds_m_s", common.range_text),
+                        help=common.key_help("analyses.flutter_speeds_m_s", "or a,b,c"))
+    parser.add_argument("--no-full", action="store_true",
+                        help="skip the full-order check of the flutter point (0.95 and 1.05 U_F)")
 
 
+@common.command("flutter")
 def run(args) -> int:
-    d = common.analysis_defaults()
-    speeds = common.parse_range(args.speeds) if args.speeds else common.grid(d["flutter_speeds_m_s"])
-    plant = common.plant_from_args(argparse.Namespace(linear=True, inplane=args.inplane, form=args.form),
-                                   float(speeds[0]))
+    speeds = common.parse_range(args.speeds)
+    # the linear system is the plant's with F_N = 0, whatever --linear says
+    plant = common.plant_from_args(args, float(speeds[0]), nonlinear=False)
     full = None
     if not args.no_full and args.form == "rom":
-        full = common.plant_from_args(argparse.Namespace(linear=True, inplane=args.inplane,
-                                                         form="full"), float(speeds[0]))
-    res = flutter_analysis(plant, speeds, full)
+        full = common.plant_from_args(args, float(speeds[0]), nonlinear=False, form="full")
+    total = len(speeds) + len(fine_speeds(speeds)) + (2 if full is not None else 0)
+    with common.progress(args, "flutter: V-g", total) as tick:
+        res = flutter_analysis(plant, speeds, full, progress=tick)
     out = common.plot_dir(args)
     if out:
         plot(res, out)

@@ -18,9 +18,12 @@ from . import common
 from .continuation import up_down
 
 
-def harmonic_response(plant, freqs, amplitude_deg: float, settle_s: float, measure_s: float) -> dict:
-    """{"up": [[f, rms]...], "down": [[f, rms]...], "fft": {...}, ...} (issue 5 keys)."""
-    r = up_down(plant, freqs, amplitude_deg, settle_s, measure_s)
+def harmonic_response(plant, freqs, amplitude_deg: float, settle_s: float, measure_s: float,
+                      progress=None) -> dict:
+    """{"up": [[f, rms]...], "down": [[f, rms]...], "fft": {...}, ...} (issue 5 keys).
+
+    ``progress(n)``: called once per frequency step (2 len(freqs) in all)."""
+    r = up_down(plant, freqs, amplitude_deg, settle_s, measure_s, progress=progress)
     res = {"up": [[x["frequency_hz"], x["rms"]] for x in r["up"]],
            "down": [[x["frequency_hz"], x["rms"]] for x in r["down"]],
            "fft": {b: [[x["frequency_hz"], x["a1"], x["a2"], x["a3"]] for x in r[b]]
@@ -75,21 +78,32 @@ def plot(res: dict, out, name="harmonic", lin: dict | None = None) -> list:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    d = common.analysis_defaults()
+    parser.epilog = ("The harmonic-gust branches and when they separate: docs/plant.md (sections "
+                     "Results and 'When do the up and down branches separate?').")
     common.add_plant_arguments(parser)
-    a, b, s = d["harmonic_freqs_hz"]
-    parser.add_argument("--speed", type=float, default=d["harmonic_speed_m_s"])
-    parser.add_argument("--amplitude-deg", type=float, default=d["harmonic_amplitude_deg"])
-    parser.add_argument("--freqs", default=f"{a}:{b}:{s}", help="START:STOP:STEP in Hz")
-    parser.add_argument("--settle", type=float, default=d["harmonic_settle_s"])
-    parser.add_argument("--measure", type=float, default=d["harmonic_measure_s"])
+    F, h = common.FromConfig, common.key_help
+    parser.add_argument("--speed", type=float, metavar="U", default=F("analyses.harmonic_speed_m_s"),
+                        help=h("analyses.harmonic_speed_m_s"))
+    parser.add_argument("--amplitude-deg", type=float, metavar="DEG",
+                        default=F("analyses.harmonic_amplitude_deg"),
+                        help=h("analyses.harmonic_amplitude_deg"))
+    parser.add_argument("--freqs", metavar="START:STOP:STEP",
+                        default=F("analyses.harmonic_freqs_hz", common.range_text),
+                        help=h("analyses.harmonic_freqs_hz", "or a,b,c"))
+    parser.add_argument("--settle", type=float, metavar="S", default=F("analyses.harmonic_settle_s"),
+                        help=h("analyses.harmonic_settle_s"))
+    parser.add_argument("--measure", type=float, metavar="S",
+                        default=F("analyses.harmonic_measure_s"), help=h("analyses.harmonic_measure_s"))
 
 
+@common.command("harmonic")
 def run(args) -> int:
     freqs = common.parse_range(args.freqs)
     freqs = freqs[freqs > 0]
     plant = common.plant_from_args(args, args.speed)
-    res = harmonic_response(plant, freqs, args.amplitude_deg, args.settle, args.measure)
+    with common.progress(args, "harmonic: up and down", 2 * len(freqs)) as tick:
+        res = harmonic_response(plant, freqs, args.amplitude_deg, args.settle, args.measure,
+                                progress=tick)
     out = common.plot_dir(args)
     if out:
         plot(res, out)

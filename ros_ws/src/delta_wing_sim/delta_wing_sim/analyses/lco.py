@@ -17,12 +17,14 @@ from .spectrum import dominant_frequency, spectrum
 
 
 def lco_response(plant, disturbance_w_over_h: float, duration_s: float, window_s: float,
-                 gust=None) -> dict:
-    """Run from the disturbance; statistics of the last window (and the FFT of it)."""
+                 gust=None, progress=None) -> dict:
+    """Run from the disturbance; statistics of the last window (and the FFT of it).
+
+    ``progress(n)``: called with the number of steps done (a progress bar; ``common.run_gust``)."""
     plant.disturb_w_over_h(disturbance_w_over_h)
     n = int(round(duration_s / plant.dt))
     g = np.zeros(n) if gust is None else gust
-    r = plant.run(g, record_modes=False)
+    r = common.run_gust(plant, g, progress)
     nw = int(round(window_s / plant.dt))
     w = r.w_over_h[-nw:]
     f, amp = spectrum(w, plant.dt)
@@ -61,18 +63,27 @@ def public(res: dict) -> dict:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    d = common.analysis_defaults()
+    parser.epilog = "The limit cycle above flutter: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    parser.add_argument("--speed", type=float, default=d["lco_speed_m_s"])
-    parser.add_argument("--disturbance", type=float, default=d["lco_disturbance_w_over_h"],
-                        help="initial w/h along mode 1")
-    parser.add_argument("--duration", type=float, default=d["lco_duration_s"])
-    parser.add_argument("--window", type=float, default=d["lco_window_s"])
+    F, h = common.FromConfig, common.key_help
+    parser.add_argument("--speed", type=float, metavar="U", default=F("analyses.lco_speed_m_s"),
+                        help=h("analyses.lco_speed_m_s"))
+    parser.add_argument("--disturbance", type=float, metavar="W_OVER_H",
+                        default=F("analyses.lco_disturbance_w_over_h"),
+                        help=h("analyses.lco_disturbance_w_over_h"))
+    parser.add_argument("--duration", type=float, metavar="S", default=F("analyses.lco_duration_s"),
+                        help=h("analyses.lco_duration_s"))
+    parser.add_argument("--window", type=float, metavar="S", default=F("analyses.lco_window_s"),
+                        help=h("analyses.lco_window_s"))
 
 
+@common.command("lco")
 def run(args) -> int:
     plant = common.plant_from_args(args, args.speed)
-    res = lco_response(plant, args.disturbance, args.duration, args.window)
+    n = int(round(args.duration / plant.dt))
+    with common.progress(args, f"lco at {args.speed:g} m/s", n) as tick:
+        res = lco_response(plant, args.disturbance, args.duration, args.window,
+                           progress=tick if common.show_progress(args) else None)
     out = common.plot_dir(args)
     if out:
         plot(res, out)

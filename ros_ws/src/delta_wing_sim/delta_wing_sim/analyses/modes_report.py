@@ -25,10 +25,15 @@ PAPER_HZ = [7.47, 29.61, 33.84, 70.27, 83.78, 107.01, 132.95, 143.91, 153.67, 18
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = ("The plate model, its calibration and the in-plane truncation: "
+                     "docs/structure.md. The plant builds its structure from the same file.")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--plot", metavar="DIR", help="write mode-shape PNGs into DIR")
-    parser.add_argument("--config", metavar="YAML", help="structure parameters (default: "
-                        "delta_wing_sim/config/structure.yaml)")
+    parser.add_argument("--config", "--structure", dest="config", metavar="FILE",
+                        help="a structure.yaml read in place of the shipped "
+                             "delta_wing_sim/config/structure.yaml (strictly: an unknown key or a "
+                             "bad value stops with file:line: key); keys it leaves out keep the "
+                             "shipped values. This command reads no plant.yaml")
     parser.add_argument("--no-cache", action="store_true", help="rebuild, ignore the disk cache")
     parser.add_argument("--convergence", action="store_true",
                         help="also study the stiffening ratio versus m_xy (about 30 s)")
@@ -200,9 +205,15 @@ def write_convergence_plot(conv: dict, path: Path, m_paper: int = 10) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    from deltawing_contract.settings import SettingsError
+
     from delta_wing_sim.structure.params import load_structure_params
 
-    params = load_structure_params(args.config) if args.config else load_structure_params()
+    try:
+        params = load_structure_params(getattr(args, "config", None))
+    except SettingsError as exc:
+        print(f"rig modes: {exc}", file=sys.stderr)
+        return 2
     model, exact = _build(params, not args.no_cache, quiet=args.json)
     rep = report(model, exact)
     conv = None

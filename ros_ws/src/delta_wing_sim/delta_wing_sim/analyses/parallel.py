@@ -1,7 +1,7 @@
 """Parameter studies on Dask: a LocalCluster (default 2 workers) or an existing scheduler.
 
 ``map_chunks(fn, chunks, ...)`` submits fn(chunk) per chunk and shows a rich
-progress bar while they complete; results come back in chunk order.  Tasks build
+progress bar (on stderr) while they complete; results come back in chunk order.  Tasks build
 their own plant (cached structural model and eigen-analysis on disk), so nothing
 but plain parameters crosses the wire.
 """
@@ -38,8 +38,9 @@ def map_chunks(client, fn, chunks, label: str = "tasks", progress: bool = True) 
     index = {f.key: i for i, f in enumerate(futures)}
     out = [None] * len(futures)
     if progress:
+        from rich.console import Console
         from rich.progress import Progress
-        with Progress(transient=True) as bar:
+        with Progress(console=Console(stderr=True), transient=True) as bar:
             task = bar.add_task(label, total=len(futures))
             for f in as_completed(futures):
                 out[index[f.key]] = f.result()

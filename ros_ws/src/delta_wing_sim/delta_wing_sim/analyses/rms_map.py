@@ -37,9 +37,11 @@ def _point(plant, f: float, amplitude_deg: float, duration_s: float, window_s: f
 
 def chunk_task(job: dict) -> list:
     """One Dask task: every frequency at each of the chunk's speeds (plant built once)."""
-    from ..plant import build_plant
+    from ..plant import PlantConfig, build_plant
     t0 = time.perf_counter()
-    plant = build_plant(U=job["speeds"][0], nonlinear=job["nonlinear"], inplane_option=job["inplane"])
+    cfg = PlantConfig.from_yaml(job.get("config"), nonlinear=job["nonlinear"],
+                                inplane_option=job["inplane"])
+    plant = build_plant(U=job["speeds"][0], config=cfg, structure=job.get("structure"))
     rows = []
     for U in job["speeds"]:
         plant.set_airspeed(U)
@@ -53,10 +55,15 @@ def chunk_task(job: dict) -> list:
 
 def rms_vs_speed(speeds, freqs, amplitude_deg=0.75, duration_s=4.0, window_s=1.5, nonlinear=True,
                  inplane="modes", disturbance=0.01, scheduler=None, n_workers=2, progress=True,
-                 chunks_per_worker=1) -> dict:
-    """The map {"speeds_mps", "freqs_hz", "rms_w_over_h": [f][U], ...} on Dask."""
+                 chunks_per_worker=1, config=None, structure=None) -> dict:
+    """The map {"speeds_mps", "freqs_hz", "rms_w_over_h": [f][U], ...} on Dask.
+
+    ``progress``: a bar on stderr while the tasks complete; ``config`` / ``structure``: a
+    plant.yaml / structure.yaml (paths) the workers build their plants from (default: shipped)."""
     base = dict(freqs=[float(f) for f in freqs], amplitude_deg=amplitude_deg, duration_s=duration_s,
-                window_s=window_s, nonlinear=nonlinear, inplane=inplane, disturbance=disturbance)
+                window_s=window_s, nonlinear=nonlinear, inplane=inplane, disturbance=disturbance,
+                config=None if config is None else str(config),
+                structure=None if structure is None else str(structure))
     with dask_client(scheduler, n_workers) as client:
         t0 = time.perf_counter()      # the map itself (workers build their plants inside it)
         nw = max(1, len(client.scheduler_info()["workers"]))
@@ -108,26 +115,38 @@ def write_csv(res: dict, path) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    d = common.analysis_defaults()
+    parser.epilog = "rms versus airspeed: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    a, b, s = d["rms_speeds_m_s"]
-    parser.add_argument("--freqs", default=",".join(f"{f:g}" for f in d["rms_freqs_hz"]))
-    parser.add_argument("--speeds", default=f"{a:g}:{b:g}:{s:g}")
-    parser.add_argument("--amplitude-deg", type=float, default=d["harmonic_amplitude_deg"])
-    parser.add_argument("--duration", type=float, default=d["rms_duration_s"])
-    parser.add_argument("--window", type=float, default=d["rms_window_s"])
-    parser.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
-    parser.add_argument("--workers", type=int, default=2, help="LocalCluster workers")
+    F, h = common.FromConfig, common.key_help
+    parser.add_argument("--freqs", metavar="F1,F2,...",
+                        default=F("analyses.rms_freqs_hz", common.list_text),
+                        help=h("analyses.rms_freqs_hz", "or START:STOP:STEP"))
+    parser.add_argument("--speeds", metavar="START:STOP:STEP",
+                        default=F("analyses.rms_speeds_m_s", common.range_text),
+                        help=h("analyses.rms_speeds_m_s", "or a,b,c"))
+    parser.add_argument("--amplitude-deg", type=float, metavar="DEG",
+                        default=F("analyses.harmonic_amplitude_deg"),
+                        help=h("analyses.harmonic_amplitude_deg"))
+    parser.add_argument("--duration", type=float, metavar="S", default=F("analyses.rms_duration_s"),
+                        help=h("analyses.rms_duration_s"))
+    parser.add_argument("--window", type=float, metavar="S", default=F("analyses.rms_window_s"),
+                        help=h("analyses.rms_window_s"))
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="address of an existing Dask scheduler (default: a local cluster)")
+    parser.add_argument("--workers", type=int, default=2, metavar="N",
+                        help="worker processes of the local cluster (machine setting, not plant.yaml)")
 
 
+@common.command("rms-vs-speed")
 def run(args) -> int:
     res = rms_vs_speed(common.parse_range(args.speeds), common.parse_range(args.freqs),
                        args.amplitude_deg, args.duration, args.window, not args.linear, args.inplane,
-                       scheduler=args.scheduler, n_workers=args.workers, progress=not args.json)
-    from ..plant import build_plant
+                       scheduler=args.scheduler, n_workers=args.workers,
+                       progress=common.show_progress(args), config=args.config,
+                       structure=args.structure)
     from .flutter import flutter_point
-    lin = build_plant(U=30.0, nonlinear=False, inplane_option=args.inplane)
-    fp = flutter_point(lin, common.grid(common.analysis_defaults()["flutter_speeds_m_s"]))
+    lin = common.plant_from_args(args, 30.0, nonlinear=False)
+    fp = flutter_point(lin, common.grid(args.settings["analyses"]["flutter_speeds_m_s"]))
     if fp["flutter_frequency_hz"]:
         add_velocity_scale(res, fp["flutter_frequency_hz"], lin.h)
     out = common.plot_dir(args)

@@ -32,8 +32,10 @@ def envelopes(t, w):
 
 def sweep_response(plant, direction: str, amplitude_deg: float, duration_s: float, f_low: float,
                    f_high: float, tail_s: float = 0.2, bin_hz: float = 0.5,
-                   disturbance_w_over_h: float = 0.0) -> dict:
-    """Run the sweep from rest (or from a disturbance, e.g. above flutter) and analyse it."""
+                   disturbance_w_over_h: float = 0.0, progress=None) -> dict:
+    """Run the sweep from rest (or from a disturbance, e.g. above flutter) and analyse it.
+
+    ``progress(n)``: called with the number of steps done (a progress bar; ``common.run_gust``)."""
     mode = "sweep-up" if direction == "up" else "sweep-down"
     f1, f2 = (f_low, f_high) if direction == "up" else (f_high, f_low)
     fs = 1.0 / plant.dt
@@ -45,7 +47,7 @@ def sweep_response(plant, direction: str, amplitude_deg: float, duration_s: floa
         plant.disturb_w_over_h(disturbance_w_over_h)
     else:
         plant.reset()
-    r = plant.run(g, record_modes=False)
+    r = common.run_gust(plant, g, progress)
     t, w = r.t, r.w_over_h
     up, lo, amp = envelopes(t, w)
     inside = t <= duration_s
@@ -90,21 +92,36 @@ def public(res):
     return {k: v for k, v in res.items() if not k.startswith("_")}
 
 
+TAIL_S = 0.2   # the run continues this long after the sweep ends (sweep_response's default)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    d = common.analysis_defaults()
+    parser.epilog = "The sweep-gust response and its envelopes: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    parser.add_argument("--speed", type=float, default=d["harmonic_speed_m_s"])
-    parser.add_argument("--direction", choices=("up", "down"), default="up")
-    parser.add_argument("--amplitude-deg", type=float, default=d["harmonic_amplitude_deg"])
-    parser.add_argument("--duration", type=float, default=d["sweep_duration_s"])
-    parser.add_argument("--f-low", type=float, default=d["sweep_f_low_hz"])
-    parser.add_argument("--f-high", type=float, default=d["sweep_f_high_hz"])
+    F, h = common.FromConfig, common.key_help
+    parser.add_argument("--speed", type=float, metavar="U", default=F("analyses.harmonic_speed_m_s"),
+                        help=h("analyses.harmonic_speed_m_s"))
+    parser.add_argument("--direction", choices=("up", "down"), default="up",
+                        help="sweep from f-low to f-high (up) or back (down)")
+    parser.add_argument("--amplitude-deg", type=float, metavar="DEG",
+                        default=F("analyses.harmonic_amplitude_deg"),
+                        help=h("analyses.harmonic_amplitude_deg"))
+    parser.add_argument("--duration", type=float, metavar="S", default=F("analyses.sweep_duration_s"),
+                        help=h("analyses.sweep_duration_s"))
+    parser.add_argument("--f-low", type=float, metavar="HZ", default=F("analyses.sweep_f_low_hz"),
+                        help=h("analyses.sweep_f_low_hz"))
+    parser.add_argument("--f-high", type=float, metavar="HZ", default=F("analyses.sweep_f_high_hz"),
+                        help=h("analyses.sweep_f_high_hz"))
 
 
+@common.command("sweep")
 def run(args) -> int:
     plant = common.plant_from_args(args, args.speed)
-    res = sweep_response(plant, args.direction, args.amplitude_deg, args.duration, args.f_low,
-                         args.f_high)
+    n = int(round((args.duration + TAIL_S) / plant.dt))
+    with common.progress(args, f"sweep {args.direction}", n) as tick:
+        res = sweep_response(plant, args.direction, args.amplitude_deg, args.duration, args.f_low,
+                             args.f_high, TAIL_S,
+                             progress=tick if common.show_progress(args) else None)
     out = common.plot_dir(args)
     if out:
         plot(res, out)
