@@ -1,7 +1,7 @@
 """Lockstep: in-order consumption, a lost chunk holds the plant with a fault, never interpolated."""
 import numpy as np
 
-from delta_wing_sim.lockstep import GustPiece, Lockstep
+from delta_wing_sim.lockstep import GustPiece, Lockstep, Refusal
 
 DX = 0.381 / 15           # physics brief s.3: box length c / 15
 U = 20.0
@@ -28,7 +28,7 @@ def test_lost_chunk_holds_and_duplicates_are_dropped():
     lock = Lockstep(DX, U_MAX)
     lock.offer(_piece(0, 0))
     lock.take()
-    assert 'already consumed' in lock.offer(_piece(0, 0))
+    assert lock.offer(_piece(0, 0)).refusal is Refusal.DUPLICATE
     lock.offer(_piece(2, 128))
     assert lock.take() is None and lock.next_index == 64
     assert 'gust samples 64..127 missing (chunk lost)' in lock.fault
@@ -47,7 +47,7 @@ def test_restart_with_other_chunking_resumes_exactly():
 
 def test_wrong_rate_is_refused():
     lock = Lockstep(DX, U_MAX)
-    assert 'refused' in lock.offer(_piece(0, 0, fs=2 * FS))
+    assert lock.offer(_piece(0, 0, fs=2 * FS)).refusal is Refusal.WRONG_RATE
     assert lock.take() is None and lock.next_index == 0
 
 
@@ -59,10 +59,10 @@ def test_rate_is_checked_against_the_chunks_own_airspeed():
     lock.offer(_piece(0, 0))
     lock.take()
     fast = GustPiece(1, 64, 30.0 / DX, np.zeros(64), 30.0, 64 / FS)
-    assert lock.offer(fast) == ''
+    assert not lock.offer(fast)
     p = lock.take()
     assert p.airspeed_mps == 30.0 and lock.next_index == 128
     assert abs(lock.next_time_s - (64 / FS + 64 * DX / 30.0)) < 1e-15
-    assert 'refused' in lock.offer(GustPiece(2, 128, FS, np.zeros(64), 30.0, 0.2))
-    assert 'outside' in lock.offer(GustPiece(2, 128, 70.0 / DX, np.zeros(64), 70.0, 0.2))
-    assert 'outside' in lock.offer(GustPiece(2, 128, FS, np.zeros(64), float('nan'), 0.2))
+    assert lock.offer(GustPiece(2, 128, FS, np.zeros(64), 30.0, 0.2)).refusal is Refusal.WRONG_RATE
+    assert lock.offer(GustPiece(2, 128, 70.0 / DX, np.zeros(64), 70.0, 0.2)).refusal is Refusal.OUT_OF_RANGE
+    assert lock.offer(GustPiece(2, 128, FS, np.zeros(64), float('nan'), 0.2)).refusal.is_fault

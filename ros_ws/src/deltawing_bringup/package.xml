@@ -10,6 +10,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>delta_wing_msgs</exec_depend>
+  <exec_depend>deltawing_contract</exec_depend>
   <exec_depend>gust_generator</exec_depend>
   <exec_depend>delta_wing_sim</exec_depend>
   <exec_depend>vibrometer</exec_depend>

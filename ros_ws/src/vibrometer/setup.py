@@ -3,27 +3,8 @@ from glob import glob
 
 from setuptools import find_packages, setup
 
-package_name = 'vibrometer'
-
-setup(
-    name=package_name,
-    version='0.1.0',
-    packages=find_packages(exclude=['test']),
-    data_files=[
-        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
-        ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
-    ],
-    install_requires=['setuptools'],
-    zip_safe=True,
-    maintainer='deltawing-rig maintainers',
-    maintainer_email='maintainers@deltawing-rig.org',
-    description='Scanning laser vibrometer model and node.',
-    license='Apache-2.0',
-    entry_points={
-        'console_scripts': [
-            'vibrometer_node = vibrometer.node:main',
-        ],
-    },
-)
+setup(name=(NAME := 'vibrometer'), version='0.1.0', packages=find_packages(exclude=['test']), install_requires=['setuptools'], zip_safe=True,
+      data_files=[('share/ament_index/resource_index/packages', ['resource/' + NAME]), ('share/' + NAME, ['package.xml'])]
+      + [(f'share/{NAME}/{d}', glob(f'{d}/*.yaml')) for d in ('config', 'scenarios')], description='Scanning laser vibrometer model and node.',
+      maintainer='deltawing-rig maintainers', maintainer_email='maintainers@deltawing-rig.org', license='Apache-2.0',
+      entry_points={'console_scripts': ['vibrometer_node = vibrometer.node:main']})

@@ -13,15 +13,15 @@ import numpy as np
 import rclpy
 from delta_wing_msgs.msg import GustChunk, PlantProgress
 from delta_wing_msgs.srv import SetGust
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from deltawing_contract import qos, topics
 
 
 def main():
     n_chunks, window, bad_configs = int(sys.argv[1]), int(sys.argv[2]), json.loads(sys.argv[3])
     rclpy.init()
     node = rclpy.create_node('gust_consumer')
-    progress = node.create_publisher(PlantProgress, '/plant/progress',
-                                     QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    # the plant's side of the contract (deltawing_contract.topics): progress latched, gust keep-all
+    progress = node.create_publisher(PlantProgress, topics.PLANT_PROGRESS.name, qos.publisher(topics.PLANT_PROGRESS))
     client = node.create_client(SetGust, '/gust_generator/set_gust')
     state = {'consumed': 0, 'max_ahead': 0, 'seqs': [], 'firsts': [], 'samples': [], 'answers': [],
              'futures': []}
@@ -42,9 +42,7 @@ def main():
             for cfg in bad_configs:
                 state['futures'].append(client.call_async(SetGust.Request(config_yaml=cfg)))
 
-    qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    node.create_subscription(GustChunk, '/gust', on_chunk, qos)
+    node.create_subscription(GustChunk, topics.GUST.name, on_chunk, qos.subscription(topics.GUST))
     t0 = time.monotonic()
     while (len(state['seqs']) < n_chunks or not all(f.done() for f in state['futures'])) \
             and time.monotonic() - t0 < 240:

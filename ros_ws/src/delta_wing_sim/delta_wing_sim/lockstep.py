@@ -14,10 +14,33 @@ the whole graph changes speed at one gust sample.
 """
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+
+class Refusal(enum.Enum):
+    """Why Lockstep.offer did not queue a chunk (NONE: it did)."""
+    NONE = 'queued'
+    OUT_OF_RANGE = 'airspeed outside the plant\'s range'   # a fault: the stream is unusable
+    WRONG_RATE = 'sampled at another rate than U / dx'    # a fault: the stream is unusable
+    DUPLICATE = 'already consumed'                        # harmless: dropped
+
+    @property
+    def is_fault(self) -> bool:
+        return self in (Refusal.OUT_OF_RANGE, Refusal.WRONG_RATE)
+
+
+@dataclass(frozen=True)
+class Offer:
+    """The answer of Lockstep.offer: what happened to the chunk, and a line saying why."""
+    refusal: Refusal = Refusal.NONE
+    reason: str = ''
+
+    def __bool__(self):   # truthy when the chunk was not queued
+        return self.refusal is not Refusal.NONE
 
 
 @dataclass
@@ -42,21 +65,21 @@ class Lockstep:
         self._pending = {}
         self.fault = ''
 
-    def offer(self, piece: GustPiece) -> str:
-        """Queue a chunk; returns '' or why it was refused / dropped."""
+    def offer(self, piece: GustPiece) -> Offer:
+        """Queue a chunk; the Offer says whether it was refused (a fault) or dropped, and why."""
         U = piece.airspeed_mps
         if not (math.isfinite(U) and 0.0 < U <= self.max_airspeed_mps):
-            return (f'gust chunk {piece.sequence} generated for U = {U} m/s, outside the plant\'s '
-                    f'(0, {self.max_airspeed_mps:g}] m/s: refused')
+            return Offer(Refusal.OUT_OF_RANGE, f'gust chunk {piece.sequence} generated for U = {U} m/s, outside '
+                                               f'the plant\'s (0, {self.max_airspeed_mps:g}] m/s: refused')
         rate = U / self.box_length_m
         if not abs(piece.sample_rate_hz - rate) <= self.rel_tol * rate:
-            return (f'gust chunk {piece.sequence} sampled at {piece.sample_rate_hz:.4f} Hz, the plant '
-                    f'steps at U/dx = {rate:.4f} Hz for its U = {U:g} m/s: refused')
+            return Offer(Refusal.WRONG_RATE, f'gust chunk {piece.sequence} sampled at {piece.sample_rate_hz:.4f} Hz, '
+                                             f'the plant steps at U/dx = {rate:.4f} Hz for its U = {U:g} m/s: refused')
         end = piece.first_sample_index + len(piece.angle_rad)
         if end <= self.next_index:
-            return f'gust chunk {piece.sequence} already consumed: dropped'
+            return Offer(Refusal.DUPLICATE, f'gust chunk {piece.sequence} already consumed: dropped')
         self._pending[piece.first_sample_index] = piece
-        return ''
+        return Offer()
 
     def take(self):
         """The next in-order chunk (trimmed to unconsumed samples), or None; sets .fault on a gap."""

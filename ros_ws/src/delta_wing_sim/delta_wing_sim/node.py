@@ -12,113 +12,93 @@ gust and vibrometer change speed at the same gust sample. Service /plant/set_air
 (SetAirspeed): validated against the plant's range here, then passed to the gust generator's
 /gust_generator/set_airspeed, which re-times the stream from its next chunk; refused (and nothing
 changed) if the value is out of range or no generator answers.
-Parameters: airspeed_mps, form (rom | full), nonlinear, inplane_option (modes | exact),
-flutter_frequency_hz (for v/(h omega_F) downstream; 0 = unknown), initial_w_over_h (start from
-q = q_1 e_1 with this w/h at the measurement point, Plant.disturb_w_over_h: the small disturbance
-that lets the LCO above flutter grow without a gust; 0 = at rest), stall_timeout_s (no gust chunk
-for this long while running: status FAULT 'waiting for gust', the plant holds and invents nothing;
-the next in-order chunk resumes it; 0 = never report).
+Parameters: deltawing_contract/parameters.py (NODES['delta_wing_sim']): airspeed_mps; form,
+nonlinear, inplane_option and config_file (plant.yaml and overrides of it); flutter_frequency_hz
+(for v/(h omega_F) downstream; 0 = unknown); initial_w_over_h (start from q = q_1 e_1 with this w/h
+at the measurement point, Plant.disturb_w_over_h: the small disturbance that lets the LCO above
+flutter grow without a gust); stall_timeout_s (no gust chunk for this long while running: status
+FAULT 'waiting for gust', the plant holds and invents nothing; the next in-order chunk resumes it);
+start_after_subscribers (the start gate).
 """
-import math
 import time
 
 import numpy as np
-import rclpy
-import rclpy.executors
-from builtin_interfaces.msg import Time
 from delta_wing_msgs.msg import GustChunk, ModeShapes, PlantProgress, RigStatus, WingStateChunk
 from delta_wing_msgs.srv import SetAirspeed
+from deltawing_contract import qos, topics
+from deltawing_contract.gate import StartGate
+from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS, airspeed_error
+from deltawing_contract.node import declare_parameters, main_of
+from deltawing_contract.reporter import StatusReporter
+from deltawing_contract.stamps import seconds, stamp
+from deltawing_contract.status import State
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from delta_wing_sim.lockstep import GustPiece, Lockstep
-from delta_wing_sim.plant import build_plant
-
-ACK_TIMEOUT_S = 30.0      # end of stream: how long to wait for the readers' acknowledgements
-MAX_AIRSPEED_MPS = 60.0   # rig brief: the tunnel reaches about 45 m/s; the model is not for more
-
-
-def _qos(depth, latched=True):
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def _stamp(t_s) -> Time:
-    sec = math.floor(t_s)
-    return Time(sec=int(sec), nanosec=min(999_999_999, int(round((t_s - sec) * 1e9))))
+from delta_wing_sim.plant import PlantConfig, build_plant
 
 
 class PlantNode(Node):
+    NODE_NAME = 'delta_wing_sim'
+
     def __init__(self):
-        super().__init__('delta_wing_sim')
-        p = self.declare_parameter
-        p('airspeed_mps', 20.0)
-        p('form', 'rom')
-        p('nonlinear', True)
-        p('inplane_option', 'modes')
-        p('flutter_frequency_hz', 0.0)
-        p('initial_w_over_h', 0.0)
-        p('stall_timeout_s', 2.0)
-        p('start_after_subscribers', 0)
-        g = lambda n: self.get_parameter(n).value  # noqa: E731
-        self.plant = build_plant(g('airspeed_mps'), form=g('form'), nonlinear=g('nonlinear'),
-                                 inplane_option=g('inplane_option'))
-        w0 = float(g('initial_w_over_h'))
-        if not math.isfinite(w0) or abs(w0) > 1.0:
-            raise ValueError(f'initial_w_over_h must be finite and |w/h| <= 1, got {w0}')
-        if w0:
-            self.plant.disturb_w_over_h(w0)
+        super().__init__(self.NODE_NAME)
+        p = declare_parameters(self)   # deltawing_contract/parameters.py: names, types, ranges
+        overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option') if p[k] is not None}
+        config = PlantConfig.from_yaml(p['config_file'] or None, **overrides)
+        self.plant = build_plant(p['airspeed_mps'], config=config)
+        if p['initial_w_over_h']:
+            self.plant.disturb_w_over_h(p['initial_w_over_h'])
         self.plant.warm_up()
-        self.stall_timeout_s = float(g('stall_timeout_s'))
+        self.stall_timeout_s = p['stall_timeout_s']
         self.t_last_gust = None   # monotonic time of the last gust chunk
         self.lock = Lockstep(self.plant.U * self.plant.dt, MAX_AIRSPEED_MPS)
         self.sim_time_s = 0.0     # stream time of the next gust sample the plant needs
         self.sequence = 0
-        self.state = RigStatus.STATE_IDLE
-        self.reason = 'waiting for gust'
-        self.flutter_hz = float(g('flutter_frequency_hz'))
-        self.pub_state = self.create_publisher(WingStateChunk, '/wing_state', _qos(1000, latched=False))
-        self.pub_modes = self.create_publisher(ModeShapes, '/mode_shapes', _qos(1))
-        self.pub_progress = self.create_publisher(PlantProgress, '/plant/progress', _qos(1))
-        self.pub_status = self.create_publisher(RigStatus, '/plant/status', _qos(1))
-        self.pub_clock = self.create_publisher(Clock, '/clock', _qos(10, latched=False))
-        self.create_subscription(GustChunk, '/gust', self.on_gust,
-                                 QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                                            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.flutter_hz = p['flutter_frequency_hz']
+        pub = self.create_publisher
+        self.pub_state = pub(WingStateChunk, topics.WING_STATE.name, qos.publisher(topics.WING_STATE))
+        self.pub_modes = pub(ModeShapes, topics.MODE_SHAPES.name, qos.publisher(topics.MODE_SHAPES))
+        self.pub_progress = pub(PlantProgress, topics.PLANT_PROGRESS.name, qos.publisher(topics.PLANT_PROGRESS))
+        self.pub_clock = pub(Clock, topics.CLOCK.name, qos.publisher(topics.CLOCK))
+        self.create_subscription(GustChunk, topics.GUST.name, self.on_gust, qos.subscription(topics.GUST))
         # the service awaits the generator's answer: both in a reentrant group, or the pending call
         # would hold the node's default (mutually exclusive) group and block the answer (deadlock)
         airspeed_group = ReentrantCallbackGroup()
         self.generator_holding_at = None   # when the generator last said it holds (timeline): not a stall
-        self.create_subscription(RigStatus, '/gust_generator/status', self.on_generator_status, _qos(1))
-        self.create_service(SetAirspeed, '/plant/set_airspeed', self.on_set_airspeed, callback_group=airspeed_group)
-        self.generator_airspeed = self.create_client(SetAirspeed, '/gust_generator/set_airspeed',
+        generator_status = topics.status_topic('gust_generator')
+        self.create_subscription(RigStatus, generator_status.name, self.on_generator_status,
+                                 qos.subscription(generator_status))
+        self.create_service(SetAirspeed, topics.SET_AIRSPEED[1], self.on_set_airspeed, callback_group=airspeed_group)
+        self.generator_airspeed = self.create_client(SetAirspeed, topics.GENERATOR_SET_AIRSPEED[1],
                                                      callback_group=airspeed_group)
-        self.create_timer(0.5, self.publish_status)
+        self.status = StatusReporter(self, lambda: (self.sim_time_s, self.sequence - 1), reason='waiting for gust',
+                                     log=True)
         self.create_timer(0.25, self.check_stall)
-        self.start_after = int(self.get_parameter('start_after_subscribers').value)
+        self.gate = StartGate(p['start_after_subscribers'])
         self.end_seen = False
         self.create_timer(0.05, self.process)
         self.publish_mode_shapes()
         self.publish_progress()
-        self.publish_status()
+        self.status.publish()
         self.get_logger().info(f'plant ready: U = {self.plant.U} m/s, dt = {self.plant.dt * 1e3:.4f} ms, '
                                f'{self.plant.config.form}, backend {self.plant.backend}')
 
     # --- the loop ------------------------------------------------------------------------------
     def on_gust(self, msg):
-        if self.state == RigStatus.STATE_DIVERGED:
+        if self.status.state == State.DIVERGED:
             return
         self.t_last_gust = time.monotonic()
-        t0 = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        refused = self.lock.offer(GustPiece(msg.sequence, msg.first_sample_index, msg.sample_rate_hz,
-                                            np.asarray(msg.angle_rad, dtype=np.float64), msg.airspeed_mps, t0))
-        if refused:
-            self.get_logger().warning(refused)
-            if 'refused' in refused:
-                self._set_state(RigStatus.STATE_FAULT, refused)
+        offer = self.lock.offer(GustPiece(msg.sequence, msg.first_sample_index, msg.sample_rate_hz,
+                                          np.asarray(msg.angle_rad, dtype=np.float64), msg.airspeed_mps,
+                                          seconds(msg.header.stamp)))
+        if offer:
+            self.get_logger().warning(offer.reason)
+            if offer.refusal.is_fault:
+                self.status.set(State.FAULT, offer.reason)
             return
         self.end_seen = self.end_seen or msg.end_of_stream
         self.process()
@@ -126,24 +106,23 @@ class PlantNode(Node):
     def process(self):
         """Step through every in-order chunk held. Start gate: not before start_after_subscribers
         readers (vibrometer, recorder) listen on /wing_state, so none of them misses the start."""
-        if self.state == RigStatus.STATE_DIVERGED or self.lock.waiting == 0:
+        if self.status.state == State.DIVERGED or self.lock.waiting == 0:
             return
-        if self.start_after and self.pub_state.get_subscription_count() < self.start_after:
+        if not self.gate.is_open(self.pub_state.get_subscription_count()):
             return
-        self.start_after = 0
         while (piece := self.lock.take()) is not None:
             self.advance(piece)
-            if self.state == RigStatus.STATE_DIVERGED:
+            if self.status.state == State.DIVERGED:
                 return
         end_of_stream = self.end_seen and self.lock.waiting == 0
         if self.lock.fault:
-            self._set_state(RigStatus.STATE_FAULT, self.lock.fault)
+            self.status.set(State.FAULT, self.lock.fault)
         elif end_of_stream:
-            if self.state != RigStatus.STATE_IDLE:   # first time: every reader has it all, then say so
+            if self.status.state != State.IDLE:   # first time: every reader has it all, then say so
                 self._flush()
-            self._set_state(RigStatus.STATE_IDLE, 'stream ended')
+            self.status.set(State.IDLE, 'stream ended')
         else:
-            self._set_state(RigStatus.STATE_RUNNING, f'U = {self.plant.U:g} m/s')
+            self.status.set(State.RUNNING, f'U = {self.plant.U:g} m/s')
 
     def _flush(self):
         """Wait until the readers of /wing_state (vibrometer, recorder) acknowledged every chunk, so
@@ -153,14 +132,14 @@ class PlantNode(Node):
 
     def on_generator_status(self, msg):
         # it says so every 0.5 s while it holds; a dead generator stops saying it
-        self.generator_holding_at = time.monotonic() if msg.reason.startswith('holding') else None
+        self.generator_holding_at = time.monotonic() if msg.state == State.HOLDING else None
 
     def check_stall(self):
         """Running, but no gust for stall_timeout_s (the generator died or stalled): say so."""
-        if (self.stall_timeout_s > 0 and self.t_last_gust is not None and self.state == RigStatus.STATE_RUNNING
+        if (self.stall_timeout_s > 0 and self.t_last_gust is not None and self.status.state == State.RUNNING
                 and not (self.generator_holding_at and time.monotonic() - self.generator_holding_at < 2.0)
                 and time.monotonic() - self.t_last_gust > self.stall_timeout_s):
-            self._set_state(RigStatus.STATE_FAULT,
+            self.status.set(State.FAULT,
                             f'waiting for gust: no chunk for {self.stall_timeout_s:g} s; holding at gust sample '
                             f'{self.lock.next_index} (t = {self.sim_time_s:.4f} s)')
 
@@ -177,13 +156,13 @@ class PlantNode(Node):
             self.publish_state(first, piece.sequence, piece.angle_rad[:n], result, piece.t0_s)
         self.publish_progress()
         if result.diverged:
-            self._set_state(RigStatus.STATE_DIVERGED,
+            self.status.set(State.DIVERGED,
                             f'{result.reason} at t = {self.sim_time_s:.4f} s; run stopped')
 
     def publish_state(self, first, gust_seq, angle, r, t0_s):
         dt = self.plant.dt
         m = WingStateChunk()
-        m.header.stamp = _stamp(t0_s + dt)   # row k is the state after step first + k
+        m.header.stamp = stamp(t0_s + dt)   # row k is the state after step first + k
         m.header.frame_id = 'tunnel'
         m.sequence = self.sequence
         m.first_step_index = first
@@ -200,11 +179,11 @@ class PlantNode(Node):
         m.thickness_m = self.plant.h
         self.pub_state.publish(m)
         self.sequence += 1
-        self.pub_clock.publish(Clock(clock=_stamp(t0_s + r.n_steps * dt)))
+        self.pub_clock.publish(Clock(clock=stamp(t0_s + r.n_steps * dt)))
 
     def publish_progress(self):
         m = PlantProgress()
-        m.header.stamp = _stamp(self.sim_time_s)
+        m.header.stamp = stamp(self.sim_time_s)
         m.next_gust_sample_index = self.lock.next_index
         m.last_gust_sequence = self.lock.last_sequence or 0
         m.sim_time_s = self.sim_time_s
@@ -229,32 +208,12 @@ class PlantNode(Node):
         m.flutter_frequency_hz = self.flutter_hz
         self.pub_modes.publish(m)
 
-    # --- status and settings -------------------------------------------------------------------
-    def _set_state(self, state, reason):
-        changed = state != self.state or reason != self.reason
-        self.state, self.reason = state, reason
-        if changed:
-            # one call site per severity: rclpy refuses a severity change at the same call site
-            if state in (RigStatus.STATE_FAULT, RigStatus.STATE_DIVERGED):
-                self.get_logger().error(reason)
-            else:
-                self.get_logger().info(reason)
-            self.publish_status()
-
-    def publish_status(self):
-        m = RigStatus()
-        m.header.stamp = _stamp(self.sim_time_s)
-        m.node, m.state, m.reason = 'delta_wing_sim', self.state, self.reason
-        m.sim_time_s = self.sim_time_s
-        m.last_sequence = max(0, self.sequence - 1)
-        self.pub_status.publish(m)
-
     async def on_set_airspeed(self, request, response):
         """Validate, then let the gust generator re-time the stream; the plant follows the stream."""
         U = request.airspeed_mps
         response.accepted = False
-        if not (math.isfinite(U) and 0.0 < U <= MAX_AIRSPEED_MPS):
-            response.reason = f'refused: airspeed must be finite and in (0, {MAX_AIRSPEED_MPS}] m/s, got {U}'
+        if airspeed_error(U):
+            response.reason = f'refused: {airspeed_error(U)}'
         elif not self.generator_airspeed.service_is_ready():
             response.reason = ('refused: no gust generator answers /gust_generator/set_airspeed, and the plant '
                                'steps at the rate of the gust it is given; airspeed unchanged')
@@ -271,23 +230,7 @@ class PlantNode(Node):
         return response
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlantNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # SIGINT shut the context down between the wait and the take: rclpy then raises "Unable to
-        # convert call argument" from take_message (seen on stop); a shutdown, not a failure
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+main = main_of(PlantNode)
 
 
 if __name__ == '__main__':

@@ -11,6 +11,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from deltawing_contract.stamps import seconds
+
 from .dashboard.logger import EXAGGERATION, MESH_FPS
 from .dashboard.outputs import Outputs, open_recording
 
@@ -23,8 +25,7 @@ def _sim_time(msg):
     """Simulation time of a message: RigStatus says it in sim_time_s, the others in header.stamp."""
     if hasattr(msg, 'sim_time_s'):
         return msg.sim_time_s
-    stamp = msg.header.stamp
-    return stamp.sec + stamp.nanosec * 1e-9
+    return seconds(msg.header.stamp)
 
 
 def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_options):

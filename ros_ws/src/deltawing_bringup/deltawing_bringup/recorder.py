@@ -7,7 +7,6 @@ and the offered QoS profiles and type hash are stored in the bag. Log time = rec
 publish time = the publisher's send time (both from the middleware's message info).
 Pause/resume: services ~/pause, ~/resume (std_srvs/Trigger). SIGINT/SIGTERM finalise the bag.
 """
-import importlib
 import re
 import signal
 import time
@@ -19,6 +18,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
+
+from deltawing_contract.interfaces import message_class
 
 from .bag.writer import BagWriter
 
@@ -54,11 +55,6 @@ def subscription_qos(offered) -> QoSProfile:
         history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST, depth=1000,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def message_class(msgtype: str):
-    pkg, kind, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 class TopicFilter:

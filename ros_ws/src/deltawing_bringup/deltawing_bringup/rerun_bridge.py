@@ -18,8 +18,12 @@ import time
 import rclpy
 from delta_wing_msgs.msg import (GustChunk, ModeShapes, RigStatus, ScanPointResult, VibrometerRecord,
                                  WingStateChunk)
+from deltawing_contract import qos, topics
+from deltawing_contract.node import declare_parameters
+from deltawing_contract.parameters import ParameterError
+from deltawing_contract.stamps import split
+from deltawing_contract.status import State
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from .dashboard import Dashboard
@@ -27,54 +31,37 @@ from .dashboard.logger import EXAGGERATION, MESH_FPS, W_OVER_H_LIMIT
 from .dashboard.outputs import Outputs, open_recording
 
 NAME = 'rerun_bridge'
-STATUS_TYPE = 'delta_wing_msgs/msg/RigStatus'
-
-
-def _qos(depth=None, latched=False):
-    return QoSProfile(history=HistoryPolicy.KEEP_ALL if depth is None else HistoryPolicy.KEEP_LAST, depth=depth or 1,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
 class BridgeNode(Node):
     def __init__(self):
         super().__init__(NAME)
-        p = self.declare_parameter
-        p('save', '')
-        p('serve', False)
-        p('spawn', False)
-        p('grpc_port', 9876)
-        p('web_port', 9090)
-        p('mesh_fps', MESH_FPS)
-        p('exaggeration', EXAGGERATION)
-        p('w_over_h_limit', W_OVER_H_LIMIT)
-        p('spectra_period_s', 2.0)
-        g = lambda n: self.get_parameter(n).value  # noqa: E731
-        outputs = Outputs(save=g('save') or None, serve=bool(g('serve')), spawn=bool(g('spawn')),
-                          grpc_port=int(g('grpc_port')), web_port=int(g('web_port')))
+        p = declare_parameters(self)   # deltawing_contract/parameters.py; None = the library's default
+        mesh_fps = p['mesh_fps'] or MESH_FPS
+        exaggeration = p['exaggeration'] or EXAGGERATION
+        outputs = Outputs(save=p['save'] or None, serve=p['serve'], spawn=p['spawn'],
+                          grpc_port=p['grpc_port'], web_port=p['web_port'])
         if not outputs.any():
             raise ValueError("rerun_bridge: no output; set 'save' (an .rrd path), 'serve' or 'spawn'")
         if outputs.save and not outputs.save.endswith('.rrd'):
             raise ValueError(f"rerun_bridge: save must name an .rrd file, got {outputs.save!r}")
-        opened = open_recording(outputs, float(g('exaggeration')))
-        self.dash = Dashboard(opened.recording, mesh_fps=float(g('mesh_fps')), exaggeration=float(g('exaggeration')),
-                              w_over_h_limit=float(g('w_over_h_limit')), spectra_period_s=float(g('spectra_period_s')))
+        opened = open_recording(outputs, exaggeration)
+        self.dash = Dashboard(opened.recording, mesh_fps=mesh_fps, exaggeration=exaggeration,
+                              w_over_h_limit=p['w_over_h_limit'] or W_OVER_H_LIMIT,
+                              spectra_period_s=p['spectra_period_s'])
         for kind, url in opened.urls.items():
             print(f'[rerun_bridge] {kind}: {url}', flush=True)
         self.n_data = 0   # data callbacks so far (the drain watches it)
         self.n_errors = 0
-        sub = self.create_subscription
-        sub(GustChunk, '/gust', self._cb('/gust', self.dash.gust), QoSProfile(
-            history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        sub(WingStateChunk, '/wing_state', self._cb('/wing_state', self.dash.wing_state), _qos())
-        sub(ModeShapes, '/mode_shapes', self._cb('/mode_shapes', self.dash.mode_shapes), _qos(1, latched=True))
-        sub(VibrometerRecord, '/vibrometer/records', self._cb('/vibrometer/records', self.dash.vibrometer_record),
-            _qos())
-        sub(ScanPointResult, '/vibrometer/results', self._cb('/vibrometer/results', self.dash.scan_result),
-            _qos(100, latched=True))
+        for topic, kind, method in ((topics.GUST, GustChunk, self.dash.gust),
+                                    (topics.WING_STATE, WingStateChunk, self.dash.wing_state),
+                                    (topics.MODE_SHAPES, ModeShapes, self.dash.mode_shapes),
+                                    (topics.VIBROMETER_RECORDS, VibrometerRecord, self.dash.vibrometer_record),
+                                    (topics.VIBROMETER_RESULTS, ScanPointResult, self.dash.scan_result)):
+            self.create_subscription(kind, topic.name, self._cb(topic.name, method), qos.subscription(topic))
         self.status_topics = set()
-        self.pub_status = self.create_publisher(RigStatus, f'/{NAME}/status', _qos(1, latched=True))
+        self.own_status = topics.status_topic(NAME)
+        self.pub_status = self.create_publisher(RigStatus, self.own_status.name, qos.publisher(self.own_status))
         self.discover_status_topics()
         self.create_timer(1.0, self.discover_status_topics)
         self.create_timer(0.5, self.publish_status)
@@ -92,18 +79,19 @@ class BridgeNode(Node):
 
     def discover_status_topics(self):
         for topic, types in self.get_topic_names_and_types():
-            if topic.endswith('/status') and STATUS_TYPE in types and topic not in self.status_topics \
-                    and topic != f'/{NAME}/status':
+            if topic.endswith('/status') and topics.STATUS_TYPE in types and topic not in self.status_topics \
+                    and topic != self.own_status.name:
                 self.status_topics.add(topic)
-                self.create_subscription(RigStatus, topic, self._cb(topic, self.dash.status), _qos(10, latched=True))
+                self.create_subscription(RigStatus, topic, self._cb(topic, self.dash.status),
+                                         qos.subscription(topics.status_topic(NAME), depth=10))
 
     def publish_status(self, final=False):
         d = self.dash
         m = RigStatus()
         t = d.sim_time_s
-        m.header.stamp.sec, m.header.stamp.nanosec = divmod(int(round(t * 1e9)), 1_000_000_000)  # with carry
+        m.header.stamp.sec, m.header.stamp.nanosec = split(t)
         m.node = NAME
-        m.state = RigStatus.STATE_RUNNING if d.counts['wing_state'] and not final else RigStatus.STATE_IDLE
+        m.state = int(State.RUNNING if d.counts['wing_state'] and not final else State.IDLE)
         c = d.counts
         m.reason = (f"{'stopped; ' if final else ''}{c['wing_state']} wing-state, {c['gust']} gust, "
                     f"{c['vibrometer_record']} records, {c['mesh_frames']} plate frames"
@@ -136,8 +124,8 @@ def main(args=None):
         node.publish_status(final=True)
         c = node.dash.counts
         print(f'[rerun_bridge] stopped: {c}', flush=True)
-    except ValueError as exc:
-        print(exc, file=sys.stderr, flush=True)
+    except (ParameterError, ValueError, OSError) as exc:
+        print(f'{NAME}: cannot start: {exc}', file=sys.stderr, flush=True)
         return 2
     finally:
         if node is not None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import signal
+from deltawing_contract.stamps import seconds
 
 from gust_generator.analysis import frequency_track_hz, psd, sweep_periods
 
@@ -69,7 +70,7 @@ def _one_rate(out, topic, msgs, rate):
     for i, m in enumerate(msgs):
         r = rate(m)
         if not abs(r - r0) <= 1e-9 * r0:
-            t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+            t = seconds(m.header.stamp)
             out['rate_change'][topic] = {'t_s': t, 'from_hz': r0, 'to_hz': r}
             out['problems'].append(f'{topic}: the run changes airspeed at t = {t:.3f} s (sample rate {r0:.6g} -> '
                                    f'{r:.6g} Hz); analysed up to that change only')

@@ -5,6 +5,8 @@ uint8 STATE_RUNNING=1
 uint8 STATE_SWEEPING=2
 uint8 STATE_DIVERGED=3
 uint8 STATE_FAULT=4
+# A source waits on purpose (a batch timeline hold): neither a stall nor the end of its stream.
+uint8 STATE_HOLDING=5
 
 # header.stamp: time of the report (simulation time where the node has one).
 std_msgs/Header header

@@ -7,7 +7,7 @@ from typing import Optional, Tuple
 import yaml
 
 from .instrument import InstrumentSettings
-from .scan import ScanSchedule, grid, single_point
+from .scan import CHORD_M, SPAN_M, ScanSchedule, grid, single_point
 from .spectra import SpectrumSettings
 
 _HERE = os.path.dirname(os.path.realpath(__file__))
@@ -38,7 +38,7 @@ def build_schedule(scan: dict, sample_rate_hz: float, samples_per_record: int) -
     if unknown:
         raise ValueError(f"scan settings: unknown key(s) {unknown}; known: {sorted(_SCAN_KEYS)}")
     geo = dict(direction=tuple(scan.get('direction', (0.0, 0.0, 1.0))),
-               chord_m=scan.get('chord_m', 0.381), span_m=scan.get('span_m', 0.381))
+               chord_m=scan.get('chord_m', CHORD_M), span_m=scan.get('span_m', SPAN_M))
     mode = scan.get('mode', 'single')
     if mode == 'single':
         pts = single_point(scan.get('x_frac', 0.95), scan.get('y_frac', 0.90), **geo)

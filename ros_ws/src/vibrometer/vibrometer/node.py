@@ -7,19 +7,21 @@ out on /vibrometer/records (VibrometerRecord) and the point's results (rms, rms 
 spectrum, dominant frequencies, response relative to the gust probe) on /vibrometer/results
 (ScanPointResult). Status on /vibrometer/status. Service /vibrometer/set_scan (SetScan),
 validated; a refused scan leaves the running one untouched.
-Parameters: config_file (default config/vibrometer.yaml), scan_mode (single | grid),
-grid_nx, grid_ny, noise_std_mps, seed, flutter_frequency_hz (0: take it from ModeShapes).
+Parameters (deltawing_contract/parameters.py): config_file (default config/vibrometer.yaml);
+scan_mode (single | grid), grid_nx, grid_ny, noise_std_mps, seed override that file when given;
+flutter_frequency_hz (0: take it from ModeShapes).
 """
 import math
 
 import numpy as np
-import rclpy
-import rclpy.executors
-from builtin_interfaces.msg import Time
-from delta_wing_msgs.msg import ModeShapes, RigStatus, ScanPointResult, VibrometerRecord, WingStateChunk
+from delta_wing_msgs.msg import ModeShapes, ScanPointResult, VibrometerRecord, WingStateChunk
 from delta_wing_msgs.srv import SetScan
+from deltawing_contract import qos, topics
+from deltawing_contract.node import declare_parameters, main_of
+from deltawing_contract.reporter import StatusReporter
+from deltawing_contract.stamps import seconds, stamp
+from deltawing_contract.status import State
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from vibrometer import scan as scan_mod
 from vibrometer.config import build_schedule, load_config, settings_from_config
@@ -28,56 +30,33 @@ from vibrometer.shapes import mode_values_at
 from vibrometer.spectra import analyse_point
 
 
-def _qos(depth, latched):
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def _stamp(t_s) -> Time:
-    sec = math.floor(t_s)
-    return Time(sec=int(sec), nanosec=min(999_999_999, int(round((t_s - sec) * 1e9))))
-
-
 class VibrometerNode(Node):
+    NODE_NAME = 'vibrometer'
+
     def __init__(self):
-        super().__init__('vibrometer')
-        p = self.declare_parameter
-        p('config_file', '')
-        p('scan_mode', '')
-        p('grid_nx', 0)
-        p('grid_ny', 0)
-        p('noise_std_mps', -1.0)
-        p('seed', -1)
-        p('flutter_frequency_hz', 0.0)
-        g = lambda n: self.get_parameter(n).value  # noqa: E731
-        self.config = load_config(g('config_file') or None)
-        if g('scan_mode'):
-            self.config['scan']['mode'] = g('scan_mode')
-        for key, name in (('nx', 'grid_nx'), ('ny', 'grid_ny')):
-            if g(name):
-                self.config['scan'][key] = g(name)
-        if g('noise_std_mps') >= 0:
-            self.config['instrument']['noise_std_mps'] = g('noise_std_mps')
-        if g('seed') >= 0:
-            self.config['instrument']['seed'] = g('seed')
+        super().__init__(self.NODE_NAME)
+        p = declare_parameters(self)   # deltawing_contract/parameters.py; None = from vibrometer.yaml
+        self.config = load_config(p['config_file'] or None)
+        for section, key, name in (('scan', 'mode', 'scan_mode'), ('scan', 'nx', 'grid_nx'), ('scan', 'ny', 'grid_ny'),
+                                   ('instrument', 'noise_std_mps', 'noise_std_mps'), ('instrument', 'seed', 'seed')):
+            if p[name] is not None:
+                self.config[section][key] = p[name]
         self.settings, self.schedule, self.spectrum = settings_from_config(self.config)
-        self.flutter_hz = float(g('flutter_frequency_hz'))
+        self.flutter_hz = p['flutter_frequency_hz']
         self.shapes = None
         self.instrument = None
         self.backlog = []
         self.records = {}          # point index -> recent valid records
         self.sequence = 0
         self.thickness_m = float('nan')
-        self.state, self.reason = RigStatus.STATE_IDLE, 'waiting for mode shapes'
-        self.pub_rec = self.create_publisher(VibrometerRecord, '/vibrometer/records', _qos(1000, False))
-        self.pub_res = self.create_publisher(ScanPointResult, '/vibrometer/results', _qos(100, True))
-        self.pub_status = self.create_publisher(RigStatus, '/vibrometer/status', _qos(1, True))
-        self.create_subscription(ModeShapes, '/mode_shapes', self.on_modes, _qos(1, True))
-        self.create_subscription(WingStateChunk, '/wing_state', self.on_state,
-                                 QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
-        self.create_service(SetScan, '/vibrometer/set_scan', self.on_set_scan)
-        self.create_timer(0.5, self.publish_status)
-        self.publish_status()
+        pub, t = self.create_publisher, topics
+        self.pub_rec = pub(VibrometerRecord, t.VIBROMETER_RECORDS.name, qos.publisher(t.VIBROMETER_RECORDS))
+        self.pub_res = pub(ScanPointResult, t.VIBROMETER_RESULTS.name, qos.publisher(t.VIBROMETER_RESULTS))
+        self.create_subscription(ModeShapes, t.MODE_SHAPES.name, self.on_modes, qos.subscription(t.MODE_SHAPES))
+        self.create_subscription(WingStateChunk, t.WING_STATE.name, self.on_state, qos.subscription(t.WING_STATE))
+        self.create_service(SetScan, t.SET_SCAN[1], self.on_set_scan)
+        self.status = StatusReporter(self, self._progress, reason='waiting for mode shapes')
+        self.status.publish()
 
     def on_modes(self, msg):
         self.shapes = msg
@@ -100,21 +79,21 @@ class VibrometerNode(Node):
             self.backlog.append(msg)
             return
         q_dot = np.asarray(msg.q_dot).reshape(-1, msg.n_modes)
-        t_first = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t_first = seconds(msg.header.stamp)
         try:
             done = self.instrument.feed(msg.first_step_index, t_first, msg.dt_s, q_dot, msg.gust_angle_rad)
         except ValueError as exc:
-            self._set_state(RigStatus.STATE_FAULT, f'wing state chunk {msg.sequence} refused: {exc}')
+            self.status.set(State.FAULT, f'wing state chunk {msg.sequence} refused: {exc}')
             return
-        self._set_state(RigStatus.STATE_RUNNING, f'{len(self.schedule.points)} scan points')
+        self.status.set(State.RUNNING, f'{len(self.schedule.points)} scan points')
         for rec in done:
             self.publish_record(rec)
         if self.instrument.finished:
-            self._set_state(RigStatus.STATE_IDLE, 'scan complete')
+            self.status.set(State.IDLE, 'scan complete')
 
     def publish_record(self, rec):
         m = VibrometerRecord()
-        m.header.stamp, m.header.frame_id = _stamp(rec.t_first_s), 'tunnel'
+        m.header.stamp, m.header.frame_id = stamp(rec.t_first_s), 'tunnel'
         m.sequence = self.sequence
         self.sequence += 1
         m.scan_point_index, m.scan_point_id = rec.point.index, rec.point.id
@@ -191,37 +170,12 @@ class VibrometerNode(Node):
         response.accepted, response.reason, response.n_points = True, 'scan set', len(schedule.points)
         return response
 
-    def _set_state(self, state, reason):
-        if (state, reason) != (self.state, self.reason):
-            self.state, self.reason = state, reason
-            self.publish_status()
-
-    def publish_status(self):
-        m = RigStatus()
-        m.node, m.state, m.reason = 'vibrometer', self.state, self.reason
-        if self.instrument is not None:
-            m.sim_time_s = self.instrument.next_sample_index / self.settings.sample_rate_hz
-        m.last_sequence = max(0, self.sequence - 1)
-        self.pub_status.publish(m)
+    def _progress(self):
+        t = self.instrument.next_sample_index / self.settings.sample_rate_hz if self.instrument is not None else 0.0
+        return t, self.sequence - 1
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = VibrometerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # SIGINT shut the context down between the wait and the take: rclpy then raises "Unable to
-        # convert call argument" from take_message (seen on stop); a shutdown, not a failure
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+main = main_of(VibrometerNode)
 
 
 if __name__ == '__main__':

@@ -18,16 +18,11 @@ from typing import Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-#: Status of a scan point or record (values as in msgs/VibrometerRecord.msg).
-STATUS_VALID = 0
-STATUS_OVERRANGE = 1
-STATUS_INVALIDATED = 2
-STATUS_NAMES = {STATUS_VALID: 'valid', STATUS_OVERRANGE: 'overrange',
-                STATUS_INVALIDATED: 'invalidated'}
+from deltawing_contract.limits import ROOT_CHORD_M as CHORD_M, SPAN_M  # noqa: F401  (brief s.1)
+from deltawing_contract.status import RECORD_STATUS_NAMES as STATUS_NAMES, RecordStatus  # noqa: F401
 
-#: Root chord c and span L of the plate [m] (physics brief s.1: 15 in).
-CHORD_M = 0.381
-SPAN_M = 0.381
+#: Status of a scan point or record (deltawing_contract.status, as in msgs/VibrometerRecord.msg).
+STATUS_VALID, STATUS_OVERRANGE, STATUS_INVALIDATED = (int(s) for s in RecordStatus)
 #: Default single point "near the tip" (physics brief s.2): x / c = 0.95, y / L = 0.90.
 TIP_POINT_FRAC = (0.95, 0.90)
 #: Default measurement direction: along the plate normal z of the tunnel frame (GustChunk.msg).

@@ -23,9 +23,10 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from deltawing_contract.limits import ROOT_CHORD_M, SPAN_M
 
-ROOT_CHORD = 0.381  # m, brief section 1 (15 in)
-SEMI_SPAN = 0.381   # m, brief section 1 (L = c)
+ROOT_CHORD = ROOT_CHORD_M  # m, brief section 1 (15 in)
+SEMI_SPAN = SPAN_M        # m, brief section 1 (L = c)
 
 Planform = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 

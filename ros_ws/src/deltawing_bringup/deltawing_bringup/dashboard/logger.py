@@ -16,15 +16,16 @@ from __future__ import annotations
 
 import numpy as np
 import rerun as rr
+from deltawing_contract.stamps import seconds
+from deltawing_contract.status import State
 
 from .colors import lut, map_values
 from .decimate import Decimator
 from .paths import E, SIM_TIME
 from .spectra import RunningWelch
 
-STATE_NAMES = {0: 'IDLE', 1: 'RUNNING', 2: 'SWEEPING', 3: 'DIVERGED', 4: 'FAULT'}
-STATE_LEVELS = {0: rr.TextLogLevel.INFO, 1: rr.TextLogLevel.INFO, 2: rr.TextLogLevel.INFO,
-                3: rr.TextLogLevel.ERROR, 4: rr.TextLogLevel.WARN}
+STATE_NAMES = {int(s): s.name for s in State}
+STATE_LEVELS = {int(State.DIVERGED): rr.TextLogLevel.ERROR, int(State.FAULT): rr.TextLogLevel.WARN}
 MESH_FPS = 40.0       # plate frames per second of simulation time: pass band to 16 Hz (first mode
                       # 7.5 Hz linear, 12.5 Hz stiffened resonance of the demo) without aliasing
 EXAGGERATION = 30.0   # plate deflection scale in the 3-D view: w/h = 1 shows as 7 cm on the 38 cm plate
@@ -32,8 +33,7 @@ W_OVER_H_LIMIT = 1.0  # colour scale of the plate: -1 .. 1 (clipped beyond)
 PENDING_FRAMES_MAX = 2000   # frames kept while waiting for the mode shapes (~50 s at 40 fps)
 
 
-def stamp_s(stamp) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
+stamp_s = seconds
 
 
 class Dashboard:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import copy
 
 import yaml
+from deltawing_contract.limits import ROOT_CHORD_M, SPAN_M
 
 UNITS = {
     'time': {'s': 1.0, 'ms': 1e-3},
@@ -42,7 +43,7 @@ DEFAULTS = {
     'sample_rate_hz': None,
     'record_samples': 600,
     # physics brief s.2: the measurement point near the tip, x/c = 0.95, y/L = 0.90 of c = L = 0.381 m
-    'point': {'x_m': 0.95 * 0.381, 'y_m': 0.90 * 0.381, 'id': 'P001'},
+    'point': {'x_m': 0.95 * ROOT_CHORD_M, 'y_m': 0.90 * SPAN_M, 'id': 'P001'},
     'direction': [0.0, 0.0, 1.0],
     'airspeed_mps': None,
     'uff': {'reference_name': 'REFERENCE', 'gust_name': 'GUST'},

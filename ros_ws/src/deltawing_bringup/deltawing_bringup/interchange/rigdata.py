@@ -13,13 +13,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from deltawing_contract.stamps import seconds
+from deltawing_contract.status import RecordStatus
+
 from ..bag.contents import load
 from ..bag.typesupport import TypeSupport
 from ..bag.writer import BagWriter
 
 REC_TYPE = 'delta_wing_msgs/msg/VibrometerRecord'
 GUST_TYPE = 'delta_wing_msgs/msg/GustChunk'
-STATUS_VALID, STATUS_INVALIDATED = 0, 2
+STATUS_VALID, STATUS_INVALIDATED = int(RecordStatus.VALID), int(RecordStatus.INVALIDATED)
 _INF = {'sec': 2147483647, 'nsec': 4294967295}
 
 
@@ -150,7 +153,7 @@ def _gust(bag, chunks):
     fs = float(chunks[0].sample_rate_hz)
     for m in chunks:
         if not abs(float(m.sample_rate_hz) - fs) <= 1e-9 * fs:
-            t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+            t = seconds(m.header.stamp)
             raise MappingError(f'{bag}: /gust: the run changes airspeed at t = {t:.3f} s (sample rate {fs:.6g} -> '
                                f'{float(m.sample_rate_hz):.6g} Hz); one gust record has one sample rate')
     k0 = int(chunks[0].first_sample_index)

@@ -20,6 +20,7 @@ import tempfile
 import time
 
 import yaml
+from deltawing_contract.topics import SOURCE_NODES
 
 from ..ros_env import private_env
 from .scenario import Scenario
@@ -29,10 +30,6 @@ DRAIN_S = 2.0   # before stopping the nodes, let the recorder take what is still
 CLEAN_EXITS = (0, -signal.SIGINT, -signal.SIGTERM)
 # Nodes with a `pacing` parameter: the gust generator paces the graph (the others follow it).
 PACED_MODULES = ('gust_generator.node',)
-
-
-#: Nodes that feed the graph; when all of them have exited the run cannot go on.
-SOURCE_NODES = ('gust_generator', 'delta_wing_sim', 'replay')
 
 
 def say(msg):

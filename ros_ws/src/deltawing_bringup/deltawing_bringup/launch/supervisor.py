@@ -12,17 +12,14 @@ import rclpy
 import yaml
 from rclpy.signals import SignalHandlerOptions
 from delta_wing_msgs.msg import RigStatus
-from delta_wing_msgs.srv import SetAirspeed, SetGust, SetScan
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from deltawing_contract import qos, topics
+from deltawing_contract.interfaces import message_class
+from deltawing_contract.status import ACTIVE, State
+from deltawing_contract.topics import SOURCE_NODES, STATUS_TOPICS
 from std_srvs.srv import Trigger
 
-STATUS_TOPICS = {'gust_generator': '/gust_generator/status', 'delta_wing_sim': '/plant/status',
-                 'vibrometer': '/vibrometer/status', 'replay': '/replay/status',
-                 'rerun_bridge': '/rerun_bridge/status'}
-SOURCES = ('gust_generator', 'delta_wing_sim', 'replay')
-SERVICES = {'set_gust': (SetGust, '/gust_generator/set_gust'),
-            'set_airspeed': (SetAirspeed, '/plant/set_airspeed'),
-            'set_scan': (SetScan, '/vibrometer/set_scan')}
+#: Timeline action -> (service type, service name).
+SERVICES = {'set_gust': topics.SET_GUST, 'set_airspeed': topics.SET_AIRSPEED, 'set_scan': topics.SET_SCAN}
 
 
 SERVICE_WAIT_S = 10.0   # how long a due action waits for its node's service to appear
@@ -36,7 +33,7 @@ def lagging_consumers(status, sources, watched, moved_at, now):
     waits for them before it stops the graph, unless their time has not moved for STALL_S."""
     t_end = max(status[n].sim_time_s for n in sources)
     return [n for n in watched if n not in sources and n in status
-            and status[n].state in (RigStatus.STATE_RUNNING, RigStatus.STATE_SWEEPING)
+            and status[n].state in ACTIVE
             and status[n].sim_time_s < t_end - CATCH_UP_TOL_S
             and now - moved_at.get(n, now) < STALL_S]
 
@@ -57,17 +54,16 @@ class Supervisor:
         self.moved_at = {}          # node -> wall time its sim_time_s last changed
         self.said_waiting = False
         self.calls = []
-        qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        status_qos = qos.subscription(topics.status_topic('rig_launcher'), depth=5)
         self.watched = [n.name for n in scenario.nodes if n.name in STATUS_TOPICS]
         # the sources end the stream; consumers (the vibrometer) just stop receiving
-        self.sources = [n for n in self.watched if n in SOURCES]
+        self.sources = [n for n in self.watched if n in SOURCE_NODES]
         for name in self.watched:
             self.node.create_subscription(RigStatus, STATUS_TOPICS[name],
-                                          lambda m, n=name: self._on_status(n, m), qos)
-        self.clients = {a: self.node.create_client(t, s) for a, (t, s) in SERVICES.items()}
+                                          lambda m, n=name: self._on_status(n, m), status_qos)
+        self.clients = {a: self.node.create_client(message_class(t), s) for a, (t, s) in SERVICES.items()}
         self.holds = list(holds)
-        self.release = self.node.create_client(Trigger, '/gust_generator/release_hold')
+        self.release = self.node.create_client(Trigger, topics.RELEASE_HOLD[1])
         self.releasing = None   # (hold time, future) of a release call in flight
         self.waiting_since = None
 
@@ -76,7 +72,7 @@ class Supervisor:
         if old is None or old.sim_time_s != msg.sim_time_s:
             self.moved_at[name] = time.monotonic()
         self.status[name] = msg
-        if msg.state != RigStatus.STATE_IDLE or msg.sim_time_s > 0:  # it has run (maybe already done)
+        if msg.state != State.IDLE or msg.sim_time_s > 0:  # it has run (maybe already done)
             self.ever_active.add(name)
         if old is None or old.state != msg.state:
             _say(f'{name}: state {msg.state} ({msg.reason})')
@@ -133,8 +129,7 @@ class Supervisor:
         if action.action == 'stop':
             self.stop_requested = True
             return
-        srv_type, _ = SERVICES[action.action]
-        req = srv_type.Request()
+        req = message_class(SERVICES[action.action][0]).Request()
         if action.action == 'set_gust':
             req.config_yaml = yaml.safe_dump(action.args['config'], default_flow_style=True)
         elif action.action == 'set_airspeed':
@@ -155,12 +150,11 @@ class Supervisor:
         """A reason string when the scenario is over, else None."""
         if self.stop_requested:
             return 'timeline stop'
-        diverged = [n for n in self.sources if n in self.status and self.status[n].state == RigStatus.STATE_DIVERGED]
+        diverged = [n for n in self.sources if n in self.status and self.status[n].state == State.DIVERGED]
         if diverged:   # the plant stopped the run (the generator then waits on back-pressure for ever)
             return f'{diverged[0]} diverged: {self.status[diverged[0]].reason}'
         if stop_when == 'end_of_stream' and self.sources and all(
-                n in self.ever_active and self.status[n].state != RigStatus.STATE_RUNNING
-                and self.status[n].state != RigStatus.STATE_SWEEPING for n in self.sources):
+                n in self.ever_active and self.status[n].state not in ACTIVE for n in self.sources):
             lagging = self._lagging_consumers()
             if lagging:   # a batch run ends long before a loaded consumer has processed it all
                 if not self.said_waiting:

@@ -1,0 +1,63 @@
+"""The ROS side every rig node shares: its parameters declared from parameters.py, and main()."""
+import sys
+
+import rclpy
+import rclpy.executors
+from rcl_interfaces.msg import ParameterDescriptor
+
+from .parameters import ParameterError, check, table
+
+
+def declare_parameters(node, name: str = None) -> dict:
+    """Declare the node's parameters (parameters.NODES[name]) and return their checked values.
+
+    Declared with dynamic typing, so a float parameter given as an integer is taken; the value is
+    then converted and range-checked here, and a parameter given to the node that it does not
+    declare (a misspelt name in a params file) is refused: ParameterError names the key."""
+    name = name or node.get_name()
+    specs = table(name)
+    values = {}
+    for p in specs.values():
+        descriptor = ParameterDescriptor(description=p.describe(), dynamic_typing=True)
+        values[p.name] = node.declare_parameter(p.name, p.default, descriptor).value
+    given = set(getattr(node, '_parameter_overrides', {}) or {})
+    unknown = sorted(given - set(specs) - {'use_sim_time', 'start_type_description_service'})
+    values.update({k: None for k in unknown})
+    return check(name, values)
+
+
+def run_node(node_class, args=None) -> int:
+    """main() of a rig node: init, spin until Ctrl-C/SIGTERM/shutdown, clean up; the exit code.
+
+    A node that cannot start with its parameters or configuration (ValueError, ParameterError,
+    OSError) prints one line and exits 2, without a traceback: the launcher shows that line."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_class()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    except (ParameterError, ValueError, OSError) as exc:
+        if node is None:
+            print(f'{getattr(node_class, "NODE_NAME", node_class.__name__)}: cannot start: {exc}',
+                  file=sys.stderr, flush=True)
+            return 2
+        raise
+    except RuntimeError:
+        # SIGINT shut the context down between the wait and the take: rclpy then raises "Unable to
+        # convert call argument" from take_message (seen on stop); a shutdown, not a failure
+        if rclpy.ok():
+            raise
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def main_of(node_class):
+    """A console-script main() for node_class."""
+    def main(args=None):
+        sys.exit(run_node(node_class, args))
+    return main

@@ -1,0 +1,200 @@
+"""Every node's parameters, written once: name, type, default, range, unit, help (no ROS).
+
+The nodes declare exactly these (node.declare_parameters) and the launcher checks a scenario
+against them before it starts anything, so a misspelt name, a string airspeed or a negative chunk
+size is refused with the key and the reason instead of crashing a node mid-run. A float parameter
+takes an integer (``airspeed_mps: 30``). A default of None means "not set here": the node takes the
+value from its config file (plant.yaml, vibrometer.yaml, the gust config), the one source of truth.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .limits import BOX_LENGTH_M, MAX_AIRSPEED_MPS
+
+TYPES = ('float', 'int', 'bool', 'str', 'float[]', 'str[]')
+
+
+class ParameterError(ValueError):
+    """A parameter value the node cannot run with; str() is one line naming node and key."""
+
+    def __init__(self, node: str, key: str, reason: str):
+        super().__init__(f'{node}.{key}: {reason}')
+        self.node, self.key, self.reason = node, key, reason
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    type: str
+    default: object = None
+    help: str = ''
+    unit: str = ''
+    min: float | None = None
+    max: float | None = None
+    min_exclusive: bool = False
+    choices: tuple = ()
+    max_items: int | None = None
+
+    def convert(self, node: str, value):
+        """The value as this parameter's type, checked; ParameterError otherwise."""
+        if value is None:
+            return None
+        kind = self.type
+        if kind.endswith('[]'):
+            if not isinstance(value, (list, tuple)):
+                raise ParameterError(node, self.name, f'must be a list of {kind[:-2]}, got {value!r}')
+            if self.max_items is not None and len(value) > self.max_items:
+                raise ParameterError(node, self.name, f'at most {self.max_items} items, got {len(value)}')
+            item = Param(self.name, kind[:-2], min=self.min, max=self.max, min_exclusive=self.min_exclusive,
+                         choices=self.choices, unit=self.unit)
+            return [item.convert(node, v) for v in value]
+        if kind == 'bool':
+            if not isinstance(value, bool):
+                raise ParameterError(node, self.name, f'must be true or false, got {value!r}')
+            return value
+        if kind == 'str':
+            if not isinstance(value, str):
+                raise ParameterError(node, self.name, f'must be a string, got {value!r}')
+            if self.choices and value not in self.choices:
+                raise ParameterError(node, self.name, f'must be one of {", ".join(map(repr, self.choices))}, '
+                                                      f'got {value!r}')
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(node, self.name, f'must be a number{self._unit()}, got {value!r}')
+        if kind == 'int':
+            if isinstance(value, float):
+                if not value.is_integer():
+                    raise ParameterError(node, self.name, f'must be a whole number, got {value!r}')
+                value = int(value)
+        else:
+            value = float(value)
+            if not math.isfinite(value):
+                raise ParameterError(node, self.name, f'must be finite, got {value!r}')
+        self._check_range(node, value)
+        return value
+
+    def _unit(self):
+        return f' [{self.unit}]' if self.unit else ''
+
+    def _check_range(self, node, value):
+        low_bad = self.min is not None and (value <= self.min if self.min_exclusive else value < self.min)
+        high_bad = self.max is not None and value > self.max
+        if low_bad or high_bad:
+            lo = '-inf' if self.min is None else f'{self.min:g}'
+            hi = 'inf' if self.max is None else f'{self.max:g}'
+            bracket = '(' if self.min_exclusive or self.min is None else '['
+            end = ')' if self.max is None else ']'
+            raise ParameterError(node, self.name, f'must be in {bracket}{lo}, {hi}{end}{self._unit()}, got {value:g}')
+
+    def describe(self) -> str:
+        unit = f' [{self.unit}]' if self.unit else ''
+        return f'{self.help}{unit} (default: {"from the config file" if self.default is None else self.default})'
+
+
+def _speed(name, default, help):
+    return Param(name, 'float', default, help, 'm/s', min=0.0, max=MAX_AIRSPEED_MPS, min_exclusive=True)
+
+
+def _count(name, default, help, max=None):
+    return Param(name, 'int', default, help, min=0, max=max)
+
+
+def _time(name, default, help):
+    return Param(name, 'float', default, help, 's', min=0.0)
+
+
+_GATE = (
+    _count('start_after_subscribers', 0, 'start gate: publish nothing before this many readers listen', 64),
+    _time('start_delay_s', 0.0, 'start gate: wait this long after the readers matched'),
+)
+
+NODES = {
+    'delta_wing_sim': (
+        _speed('airspeed_mps', 20.0, 'tunnel airspeed U'),
+        Param('form', 'str', None, 'aerodynamics: ROM or full order (plant.yaml plant.form)', choices=('rom', 'full')),
+        Param('nonlinear', 'bool', None, 'von Karman cubic force on (plant.yaml plant.nonlinear)'),
+        Param('inplane_option', 'str', None, 'in-plane model (plant.yaml plant.inplane_option)',
+              choices=('modes', 'exact')),
+        Param('config_file', 'str', '', "a plant.yaml in place of the shipped one ('' = shipped)"),
+        Param('flutter_frequency_hz', 'float', 0.0, 'flutter frequency for v/(h omega_F) downstream; 0 = unknown',
+              'Hz', min=0.0),
+        Param('initial_w_over_h', 'float', 0.0, 'start from q = q_1 e_1 with this w/h at the measurement point',
+              min=-1.0, max=1.0),
+        _time('stall_timeout_s', 2.0, "no gust chunk for this long while running: FAULT 'waiting for gust'; 0 = never"),
+        _GATE[0],
+    ),
+    'gust_generator': (
+        Param('config_file', 'str', 'rsc.yaml', 'gust config: a file of gust_generator/config or a path'),
+        Param('config_yaml', 'str', '', 'inline gust config YAML (overrides config_file)'),
+        _speed('airspeed_mps', 20.0, 'tunnel airspeed U: the stream is sampled at U / box_length_m'),
+        Param('box_length_m', 'float', BOX_LENGTH_M, 'lattice box length dx (one gust sample per aero step)', 'm',
+              min=0.0, max=1.0, min_exclusive=True),
+        Param('chunk_size', 'int', 64, 'samples per GustChunk', min=1, max=65536),
+        _count('window_samples', 1024, 'batch back-pressure: samples published beyond the plant (0 = none)', 10_000_000),
+        Param('pacing', 'str', 'batch', 'batch (as fast as the plant) or live (wall clock)', choices=('batch', 'live')),
+        _time('duration_s', 0.0, 'length of the stream; 0 = endless'),
+        *_GATE,
+        Param('hold_at_s', 'float[]', None, 'batch timeline: stream times where the stream holds', 's', min=0.0,
+              max_items=10_000),
+        _speed('max_airspeed_mps', MAX_AIRSPEED_MPS, 'largest airspeed a run-time change may set'),
+        Param('resume_from_progress', 'bool', True, "resume the plant's stream from its /plant/progress"),
+        _time('resume_wait_s', 1.5, 'how long to wait for that progress message'),
+    ),
+    'vibrometer': (
+        Param('config_file', 'str', '', "vibrometer.yaml in place of the shipped one ('' = shipped)"),
+        Param('scan_mode', 'str', None, 'scan: single point near the tip or grid (vibrometer.yaml scan.mode)',
+              choices=('single', 'grid')),
+        Param('grid_nx', 'int', None, 'grid columns over x/c (vibrometer.yaml scan.nx)', min=1, max=64),
+        Param('grid_ny', 'int', None, 'grid rows over y/L (vibrometer.yaml scan.ny)', min=1, max=64),
+        Param('noise_std_mps', 'float', None, 'measurement noise (vibrometer.yaml instrument.noise_std_mps)', 'm/s',
+              min=0.0, max=10.0),
+        Param('seed', 'int', None, 'seed of noise and dropouts (vibrometer.yaml instrument.seed)', min=0,
+              max=2**63 - 1),
+        Param('flutter_frequency_hz', 'float', 0.0, 'omega_F for v/(h omega_F); 0 = from ModeShapes', 'Hz', min=0.0),
+    ),
+    'replay': (
+        Param('bag', 'str', '', 'bag directory or .mcap file to replay'),
+        Param('rate', 'float', 1.0, 'playback speed factor', min=0.0, max=1000.0, min_exclusive=True),
+        Param('topics', 'str[]', None, 'replay only these topics (default: all)'),
+        Param('loop', 'bool', False, 'start again at the end'),
+        _time('start_offset_s', 0.0, 'start this far into the bag'),
+        Param('clock', 'bool', False, 'publish the bag time on /clock'),
+        Param('clock_rate_hz', 'float', 40.0, '/clock rate', 'Hz', min=0.0, max=1000.0, min_exclusive=True),
+        *_GATE,
+        Param('gate_topic', 'str', '/wing_state', 'the topic whose readers the start gate counts'),
+        Param('exit_at_end', 'bool', False, 'exit when the bag has been played'),
+    ),
+    'rerun_bridge': (
+        Param('save', 'str', '', 'save the dashboard to this .rrd file'),
+        Param('serve', 'bool', False, 'serve gRPC + the web viewer on localhost'),
+        Param('spawn', 'bool', False, 'spawn the native viewer'),
+        Param('grpc_port', 'int', 9876, 'gRPC port of the Rerun server', min=1, max=65535),
+        Param('web_port', 'int', 9090, 'port of the web viewer', min=1, max=65535),
+        Param('mesh_fps', 'float', None, 'plate mesh frames per second (dashboard/logger.py)', 'Hz', min=0.0,
+              max=1000.0, min_exclusive=True),
+        Param('exaggeration', 'float', None, 'deflection exaggeration of the mesh', min=0.0, min_exclusive=True),
+        Param('w_over_h_limit', 'float', None, 'colour range of w/h', min=0.0, min_exclusive=True),
+        Param('spectra_period_s', 'float', 2.0, 'how often the spectra are redrawn', 's', min=0.0, min_exclusive=True),
+    ),
+}
+
+#: The parameters rclpy itself declares on every node.
+ROS_BUILTIN = frozenset({'use_sim_time', 'start_type_description_service'})
+
+
+def table(node: str) -> dict:
+    """name -> Param of a node; KeyError for a node without a table."""
+    return {p.name: p for p in NODES[node]}
+
+
+def check(node: str, values: dict) -> dict:
+    """The node's parameters with these values, converted; ParameterError on the first bad one.
+
+    Unknown names are refused (naming the known ones); missing ones take their defaults."""
+    params = table(node)
+    for key in values:
+        if key not in params and key not in ROS_BUILTIN:
+            raise ParameterError(node, key, f'unknown parameter (known: {", ".join(sorted(params))})')
+    return {name: p.convert(node, values.get(name, p.default)) for name, p in params.items()}

@@ -1,0 +1,56 @@
+"""Topic and service names of the rig graph and the QoS of each topic, as plain data (no ROS).
+
+Every topic is reliable. ``latched`` = transient-local durability (a late reader still gets the
+last ``depth`` messages); ``keep_all_readers``: readers keep every sample (a stream nothing may
+drop), otherwise they keep the last ``depth``. ``qos.py`` turns a Topic into rclpy profiles; the
+README's graph table is this file.
+"""
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    type: str                    # 'pkg/msg/Name'
+    depth: int                   # publisher history depth (and readers' unless keep_all_readers)
+    latched: bool = False        # transient-local
+    keep_all_readers: bool = False
+
+
+MSGS = 'delta_wing_msgs/msg/'
+
+GUST = Topic('/gust', MSGS + 'GustChunk', depth=1000, latched=True, keep_all_readers=True)
+WING_STATE = Topic('/wing_state', MSGS + 'WingStateChunk', depth=1000, keep_all_readers=True)
+MODE_SHAPES = Topic('/mode_shapes', MSGS + 'ModeShapes', depth=1, latched=True)
+PLANT_PROGRESS = Topic('/plant/progress', MSGS + 'PlantProgress', depth=1, latched=True)
+CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', depth=10)
+VIBROMETER_RECORDS = Topic('/vibrometer/records', MSGS + 'VibrometerRecord', depth=1000, keep_all_readers=True)
+VIBROMETER_RESULTS = Topic('/vibrometer/results', MSGS + 'ScanPointResult', depth=100, latched=True)
+STATUS_TYPE = MSGS + 'RigStatus'
+
+#: Node name -> its RigStatus topic (latched, depth 1). The plant reports on /plant/status.
+STATUS_TOPICS = {
+    'gust_generator': '/gust_generator/status',
+    'delta_wing_sim': '/plant/status',
+    'vibrometer': '/vibrometer/status',
+    'replay': '/replay/status',
+    'rerun_bridge': '/rerun_bridge/status',
+}
+
+
+def status_topic(node: str) -> Topic:
+    return Topic(STATUS_TOPICS.get(node, f'/{node}/status'), STATUS_TYPE, depth=1, latched=True)
+
+
+#: Nodes that feed the graph: when all of a run's sources have exited, nothing else can happen.
+SOURCE_NODES = ('gust_generator', 'delta_wing_sim', 'replay')
+
+# Services (type, name).
+SET_GUST = ('delta_wing_msgs/srv/SetGust', '/gust_generator/set_gust')
+GENERATOR_SET_AIRSPEED = ('delta_wing_msgs/srv/SetAirspeed', '/gust_generator/set_airspeed')
+RELEASE_HOLD = ('std_srvs/srv/Trigger', '/gust_generator/release_hold')
+SET_AIRSPEED = ('delta_wing_msgs/srv/SetAirspeed', '/plant/set_airspeed')
+SET_SCAN = ('delta_wing_msgs/srv/SetScan', '/vibrometer/set_scan')
+
+#: The rig's data topics, for tools that list or check them.
+DATA_TOPICS = (GUST, WING_STATE, MODE_SHAPES, PLANT_PROGRESS, CLOCK, VIBROMETER_RECORDS, VIBROMETER_RESULTS)
