@@ -47,8 +47,40 @@ def test_grid_mode_and_bad_keys(tmp_path):
         build_schedule({'mode': 'spiral'}, 256.0, 600)
     bad = tmp_path / 'v.yaml'
     bad.write_text(yaml.safe_dump({'instrumnet': {}}))
-    with pytest.raises(ValueError, match='unknown section'):
+    with pytest.raises(ValueError, match=r"v\.yaml:1: instrumnet: unknown key \(did you mean 'instrument'\?\)"):
         load_config(str(bad))
+
+
+def test_sample_rate_and_bandwidth_given_once_in_instrument(tmp_path):
+    """Reference: issue 13 item 3 (the sample rate was given twice, unchecked): the spectrum takes
+    the instrument's rate and bandwidth; a spectrum section that repeats either is refused."""
+    f = tmp_path / 'v.yaml'
+    f.write_text('instrument:\n  sample_rate_hz: 512\n  bandwidth_hz: 200\n')
+    inst, _, spec = settings_from_config(load_config(str(f)))
+    assert inst.sample_rate_hz == spec.sample_rate_hz == 512.0    # integers taken as floats
+    assert spec.bandwidth_hz == 200.0 and isinstance(spec.sample_rate_hz, float)
+    for key in ('sample_rate_hz', 'bandwidth_hz'):
+        f.write_text(f'instrument:\n  sample_rate_hz: 256.0\nspectrum:\n  fft_lines: 300\n  {key}: 256.0\n')
+        with pytest.raises(ValueError, match=re.escape(f'{f}:5: spectrum.{key}: given once, in instrument.{key}')):
+            load_config(str(f))
+
+
+@pytest.mark.parametrize('text, where', [
+    ('instrument:\n  samples_per_record: 600.5\n', ':2: instrument.samples_per_record: must be an integer'),
+    ('instrument:\n  bandwidth_hz: 128\n', ':2: instrument.bandwidth_hz: must be below sample_rate_hz / 2 = 128 Hz'),
+    ('scan:\n  mode: spiral\n', ":2: scan.mode: must be one of 'single', 'grid'"),
+    ('scan:\n  nx: 6\n  nxx: 3\n', ":3: scan.nxx: unknown key (did you mean 'nx'?)"),
+    ('scan:\n  direction: [0.0, 1.0]\n', ':2: scan.direction: must have 3 elements, got 2'),
+    ('spectrum:\n  window: hann\n', ":2: spectrum.window: must be one of"),
+    ('spectrum:\n  n_peaks: three\n', ":2: spectrum.n_peaks: must be an integer, got str 'three'"),
+    ('instrument:\n  seed: 0\n  seed: 1\n', ':3: instrument.seed: duplicated key (first given on line 2)'),
+])
+def test_bad_files_name_file_line_and_key(tmp_path, text, where):
+    """Reference: issue 13 item 3: refusals name file:line: key (deltawing_contract.settings)."""
+    f = tmp_path / 'v.yaml'
+    f.write_text(text)
+    with pytest.raises(ValueError, match=re.escape(f'{f}{where}')):
+        load_config(str(f))
 
 
 def test_library_imports_no_ros():

@@ -25,8 +25,7 @@ scan:
   chord_m: 0.381                 # physics brief s.1: root chord c = 15 in
   span_m: 0.381                  # physics brief s.1: span L = c
 spectrum:
-  sample_rate_hz: 256.0          # rig brief: the instrument clock
-  bandwidth_hz: 100.0            # as instrument.bandwidth_hz
+  # sample rate and bandwidth: the instrument's (instrument.sample_rate_hz, .bandwidth_hz), given once
   fft_lines: 300                 # assumption: 2 x 300 = 600 samples per FFT = one record (0.427 Hz lines)
   window: hanning                # assumption: the software's default for response spectra
   averaging: magnitude           # assumption: power averaging over segments (rig brief: PSD averaged over sweep periods)
