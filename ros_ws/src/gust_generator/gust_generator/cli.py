@@ -27,25 +27,37 @@ TURBULENCE_MODES = ('dryden', 'von-karman')
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of `rig gust`."""
+    parser.epilog = ('Options left out take the values of the --config file (default: the '
+                     "mode's file in ros_ws/src/gust_generator/config/, read strictly: an unknown "
+                     'key or a bad value stops with file:line: key). Gust sources: README.md '
+                     '(gust) and the comments of those files.')
     parser.add_argument('--mode', choices=factory.MODES,
                         help='gust mode (default: the mode of --config, else rsc-sweep)')
     parser.add_argument('--config', metavar='YAML',
                         help='parameter file (default: config/<mode>.yaml of the package)')
     parser.add_argument('--set', metavar='KEY=VALUE', action='append', default=[],
                         help='override one config value (YAML syntax), e.g. --set periods=3')
-    parser.add_argument('--airspeed', type=float, metavar='U', help='airspeed, m/s')
+    parser.add_argument('--airspeed', type=float, metavar='U', help="airspeed, m/s (default: the config file's airspeed_m_s)")
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate, Hz (default: the plant rate U / dx, dx = c / 15)')
     parser.add_argument('--duration', type=float, metavar='S',
                         help='record length, s (default: one schedule / a mode-specific length)')
-    parser.add_argument('--seed', type=int, metavar='N', help='seed of random sources')
-    parser.add_argument('--amplitude-deg', type=float, help='gust amplitude, deg')
-    parser.add_argument('--frequency-hz', type=float, help='harmonic gust frequency, Hz')
-    parser.add_argument('--csv', metavar='PATH', help='measured series for --mode playback')
+    parser.add_argument('--seed', type=int, metavar='N', help="seed of random sources (default: the config file's seed)")
+    parser.add_argument('--amplitude-deg', type=float, metavar='DEG',
+                        help="gust amplitude, deg (default: the config file's amplitude_deg)")
+    parser.add_argument('--frequency-hz', type=float, metavar='HZ',
+                        help="harmonic gust frequency, Hz (default: the config file's frequency_hz)")
+    parser.add_argument('--csv', metavar='PATH', help='measured series (CSV) for --mode playback (default: none)')
     parser.add_argument('--chunk', type=int, default=4096, metavar='N',
-                        help='samples per chunk, as the node requests them (default 4096)')
-    parser.add_argument('--plot', metavar='PNG', help='write time history and PSD to this PNG')
+                        help='samples per chunk the record is generated in (the node generates '
+                             'chunk by chunk the same way; the record does not depend on it)')
+    parser.add_argument('--plot', metavar='PNG', help='write time history and PSD to this PNG (default: no plot)')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
+    for action in parser._actions:
+        # these helps say their default in words; '%(default).0s' (prints nothing) keeps
+        # argparse.ArgumentDefaultsHelpFormatter from adding a misleading '(default: None)'
+        if action.default is None and action.help and '(default:' in action.help:
+            action.help += '%(default).0s'
 
 
 def gust_config(args) -> dict:
@@ -72,7 +84,8 @@ def gust_config(args) -> dict:
         if not sep:
             raise ValueError(f'--set needs KEY=VALUE, got {item!r}')
         cfg[key.strip()] = yaml.safe_load(text)
-    return cfg
+    # the options and --set overrides are held to the file's rules (keys of the mode, types, ranges)
+    return config.check_config(cfg, 'options (--set, --airspeed, ...)')
 
 
 def default_duration_s(description: dict) -> float:
