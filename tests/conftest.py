@@ -6,8 +6,10 @@ into it for this process and every process a test starts, pytest's tmp_path live
 `rig launch` a test starts through rigtest.rig gets a --log-dir in it. After each test, an entry the
 test left directly in that directory (a launcher's rig-launch-* work dir, a rig-chromium-* profile:
 the project's `rig-` names) fails the test; other leftovers (third-party scratch dirs) are removed
-and listed in the summary. At the end the directory is removed; a failed run keeps it (the launch
-logs) and names it. RIG_KEEP_TEST_TMP=1 keeps it always.
+and listed in the summary. At the end the directory is removed, whatever the outcome (a failing
+test's assertion carries the process output); RIG_KEEP_TEST_TMP=1 keeps it and names it. A run
+that was killed before its end leaves its directory behind: the next run removes it (its .pid
+names a process that no longer runs).
 """
 import os
 import shutil
@@ -26,7 +28,10 @@ def pytest_configure(config):
     """Before pytest sets up tmp_path: this run's temp dir, TMPDIR and pytest's basetemp in it."""
     if _RUN['dir'] is not None:
         return
+    _remove_stale_runs(tempfile.gettempdir())
     run_dir = tempfile.mkdtemp(prefix='rig-tests-')
+    with open(os.path.join(run_dir, '.pid'), 'w') as f:
+        f.write(str(os.getpid()))
     _RUN['dir'] = run_dir
     os.environ['TMPDIR'] = run_dir
     tempfile.tempdir = None          # gettempdir() reads TMPDIR again
@@ -36,9 +41,24 @@ def pytest_configure(config):
     rig.LOG_ROOT = os.path.join(run_dir, 'launch-logs')
 
 
+def _remove_stale_runs(system_tmp) -> None:
+    """Remove the run dirs of killed runs: rig-tests-* whose .pid names no running process."""
+    for name in os.listdir(system_tmp):
+        path = os.path.join(system_tmp, name)
+        if not name.startswith('rig-tests-') or not os.path.isfile(os.path.join(path, '.pid')):
+            continue
+        try:
+            with open(os.path.join(path, '.pid')) as f:
+                os.kill(int(f.read().strip()), 0)
+        except ProcessLookupError:
+            shutil.rmtree(path, ignore_errors=True)
+        except (OSError, ValueError):
+            pass
+
+
 def _kept() -> set:
-    """Entries of the run dir that are ours by design (pytest's tmp_path root, launch logs)."""
-    return {'pytest', 'launch-logs'}
+    """Entries of the run dir that are ours by design (pid, pytest's tmp_path root, launch logs)."""
+    return {'.pid', 'pytest', 'launch-logs'}
 
 
 def _new_entries(before: set) -> list:
@@ -67,9 +87,9 @@ def pytest_sessionfinish(session, exitstatus):
     if ours:   # left by a session- or module-scoped fixture's teardown
         _RUN['others'].append(f'(session end) {", ".join(ours)}: the project\'s temp dirs left behind')
         session.exitstatus = pytest.ExitCode.TESTS_FAILED
-    failed = session.exitstatus not in (pytest.ExitCode.OK, pytest.ExitCode.NO_TESTS_COLLECTED)
-    if failed or os.environ.get('RIG_KEEP_TEST_TMP') == '1':
+    if os.environ.get('RIG_KEEP_TEST_TMP') == '1':
         _RUN['kept'] = True
+        _remove(['.pid'])   # kept on purpose: not a killed run's, later runs leave it alone
     else:
         shutil.rmtree(run_dir, ignore_errors=True)
 
@@ -81,6 +101,8 @@ def pytest_terminal_summary(terminalreporter):
             terminalreporter.write_line(line)
     if _RUN.get('kept'):
         terminalreporter.write_line(f'test temp dir kept (launch logs, tmp_path): {_RUN["dir"]}')
+    elif terminalreporter.stats.get('failed') or terminalreporter.stats.get('error'):
+        terminalreporter.write_line('test temp dir removed; RIG_KEEP_TEST_TMP=1 keeps it (launch logs, tmp_path)')
 
 
 @pytest.fixture(scope='session')

@@ -27,7 +27,7 @@ def test_temp_dir_and_launch_log_dir_are_the_runs(tmp_path):
     assert rig.with_log_dir(['replay', 'bag']) == ['replay', 'bag']
 
 
-def _inner_run(tmp_path, body):
+def _inner_run(tmp_path, body, mkdir=True):
     """pytest in a subprocess on one test file, with this suite's conftest; TMPDIR = tmp_path/'sys'
     (the inner run's 'system temp dir')."""
     d = tmp_path / 'inner'
@@ -36,7 +36,7 @@ def _inner_run(tmp_path, body):
     (d / 'pytest.ini').write_text(f'[pytest]\npythonpath = {TESTS}\naddopts = -p no:cacheprovider\n')
     (d / 'test_inner.py').write_text(textwrap.dedent(body))
     system_tmp = tmp_path / 'sys'
-    system_tmp.mkdir()
+    system_tmp.mkdir(exist_ok=not mkdir)
     env = dict(os.environ, TMPDIR=str(system_tmp))
     env.pop('PYTEST_CURRENT_TEST', None)
     out = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-p', 'no:randomly', str(d)], cwd=d, env=env,
@@ -46,7 +46,7 @@ def _inner_run(tmp_path, body):
 
 def test_a_test_that_leaves_a_launch_dir_fails(tmp_path):
     """Reference: the inner run's outcome: the leaking test errors naming the dir; the failed run
-    keeps its temp dir (the logs) and names it; nothing else is left in the system temp dir."""
+    leaves nothing in the system temp dir."""
     out, left = _inner_run(tmp_path, """
         import tempfile
 
@@ -59,8 +59,7 @@ def test_a_test_that_leaves_a_launch_dir_fails(tmp_path):
     assert out.returncode == 1, out.stdout + out.stderr
     assert 'ERROR test_inner.py::test_leaks' in out.stdout and 'rig-launch-leaky-' in out.stdout
     assert ' 1 error' in out.stdout and 'failed' not in out.stdout   # test_clean passed
-    assert len(left) == 1 and left[0].startswith('rig-tests-') and left[0] in out.stdout
-    assert not any(n.startswith('rig-launch-leaky-') for n in os.listdir(tmp_path / 'sys' / left[0]))
+    assert left == [] and 'RIG_KEEP_TEST_TMP=1 keeps it' in out.stdout
 
 
 def test_a_clean_run_leaves_nothing_in_the_system_temp_dir(tmp_path):
@@ -81,3 +80,19 @@ def test_a_clean_run_leaves_nothing_in_the_system_temp_dir(tmp_path):
     assert out.returncode == 0, out.stdout + out.stderr
     assert 'scratch-space' in out.stdout
     assert left == []
+
+
+def test_a_killed_runs_dir_is_removed_by_the_next_run(tmp_path):
+    """Reference: a rig-tests-* dir whose .pid names no running process (a run killed before its
+    end) is gone after the next run; one whose process runs (this one's) stays."""
+    stale = tmp_path / 'sys' / 'rig-tests-killed'
+    live = tmp_path / 'sys' / 'rig-tests-live'
+    for d, pid in ((stale, 2 ** 22 + 1), (live, os.getpid())):   # above Linux's pid_max: never running
+        (d / 'pytest').mkdir(parents=True)
+        (d / '.pid').write_text(str(pid))
+    out, left = _inner_run(tmp_path, """
+        def test_nothing():
+            pass
+        """, mkdir=False)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert left == ['rig-tests-live']
