@@ -387,6 +387,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "no progress bar")
 
 
+@common.command("paper")   # a refused --config file: one line file:line: key on stderr, exit 2
 def run(args) -> int:
     out = Path(args.out)
     config = getattr(args, "config", None)
