@@ -139,7 +139,7 @@ def test_refused_airspeed_leaves_the_run_unchanged(tmp_path, ros_env):
     assert res['done'], res['statuses']
     answers = res['answers']
     assert len(answers) == len(bad) and all(a is not None and not a[0] for a in answers), answers
-    assert all('refused: airspeed must be finite and in (0, 60.0] m/s' in a[1] and a[2] == 20.0 for a in answers)
+    assert all('refused: airspeed must be finite and in (0, 60] m/s' in a[1] and a[2] == 20.0 for a in answers)
     rows, q = _rows_q(res['rows'])
     assert {r['U'] for r in rows} == {20.0}
     ref = _library(duration)

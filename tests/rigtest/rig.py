@@ -31,5 +31,9 @@ def with_log_dir(args):
 
 def rig(args, env, **kw):
     """Popen `python -m deltawing_bringup.cli ARGS` (what ./rig runs after its set-up check);
-    a launch without --log-dir gets one in the test run's temp dir."""
+    a launch without --log-dir gets one in the test run's temp dir, and one without --domain-id
+    picks its own free domain (the launcher honours $ROS_DOMAIN_ID, which would put every launch
+    of the test run on the test run's domain)."""
+    if args and args[0] == 'launch' and '--domain-id' not in args and 'ROS_DOMAIN_ID' in env:
+        env = {k: v for k, v in env.items() if k != 'ROS_DOMAIN_ID'}
     return start(['-m', 'deltawing_bringup.cli', *with_log_dir(args)], env, **kw)

@@ -37,5 +37,5 @@ def test_bag_playback_equals_the_recorded_source(tmp_path):
 
 def test_a_missing_chunk_is_refused_not_interpolated(tmp_path):
     _bag(tmp_path / 'bag', skip=7)
-    with pytest.raises(ValueError, match='chunk 8 starts at sample 800, expected 700'):
+    with pytest.raises(ValueError, match=r'gust samples 700\.\.799 are missing'):
         PlaybackSource.from_bag(str(tmp_path / 'bag'))

@@ -163,7 +163,7 @@ class PlantNode(Node):
         dt = self.plant.dt
         m = WingStateChunk()
         m.header.stamp = stamp(t0_s + dt)   # row k is the state after step first + k
-        m.header.frame_id = 'tunnel'
+        m.header.frame_id = topics.FRAME_ID
         m.sequence = self.sequence
         m.first_step_index = first
         m.gust_sequence = gust_seq
@@ -194,7 +194,7 @@ class PlantNode(Node):
         model = self.plant.model
         x, y = model.mesh_points
         m = ModeShapes()
-        m.header.frame_id = 'tunnel'
+        m.header.frame_id = topics.FRAME_ID
         m.n_modes, m.n_points = model.n_modes, int(x.size)
         m.x_m, m.y_m = x.tolist(), y.tolist()
         m.triangles = model.mesh_triangles.T.astype(np.uint32).ravel().tolist()

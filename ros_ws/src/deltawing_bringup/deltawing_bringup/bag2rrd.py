@@ -1,7 +1,7 @@
 """`./rig bag2rrd BAG OUT.rrd`: a recorded (or imported) bag as the same Rerun dashboard as live.
 
-Reads the bag with rosbags (message definitions from the bag itself, so no ROS is needed), in log
-time order, and feeds every rig message to dashboard.Dashboard: the code of the live bridge, so a
+Reads the bag with the rig's bag reader (bag/contents.py: message definitions from the bag itself,
+so no ROS is needed; a damaged bag gives what it holds and names the damage), in log time order, and feeds every rig message to dashboard.Dashboard: the code of the live bridge, so a
 bag looks exactly as the run did. Adds what rerun's own MCAP loader cannot: the deformed plate,
 the spectra, the scan map, the blueprint. --serve / --spawn show it instead of (or besides)
 writing the file.
@@ -31,47 +31,42 @@ def _sim_time(msg):
 def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_options):
     """Log every rig message of the bag (up to simulation time until_s, if given); returns the
     Dashboard (its counts say what was logged)."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.rosbag2 import ReaderError
-
+    from .bag.contents import load
+    from .bag.reader import BagError
     from .dashboard import Dashboard
     path = Path(bag)
     if not path.exists():
         raise FileNotFoundError(f'{bag}: no such bag')
     try:
-        reader = AnyReader([path])
-        reader.open()
-    except (ReaderError, Exception) as exc:  # noqa: BLE001 - rosbags raises several kinds
-        raise ValueError(f'{bag}: cannot read the bag: {exc}') from None
-    try:
-        conns = [c for c in reader.connections if c.msgtype.rsplit('/', 1)[-1] in HANDLERS
-                 and c.msgtype.startswith('delta_wing_msgs/')]
-        if not conns:
-            raise ValueError(f'{bag}: no delta_wing_msgs topics (found: '
-                             f'{", ".join(sorted({c.topic for c in reader.connections})) or "none"})')
-        name = path.name if path.is_dir() else path.stem
-        opened = open_recording(outputs, dashboard_options.get('exaggeration', EXAGGERATION), recording_id=name)
-        dash = Dashboard(opened.recording, **dashboard_options)
-        total = sum(c.msgcount for c in conns)
-        bar = _progress(total) if progress else None
-        dash.problems = []
-        for conn, t_ns, raw in reader.messages(connections=conns):
-            kind = conn.msgtype.rsplit('/', 1)[-1]
-            try:
-                msg = reader.deserialize(raw, conn.msgtype)
-                if until_s is None or kind == 'ModeShapes' or (_sim_time(msg) or 0.0) <= until_s:
-                    getattr(dash, HANDLERS[kind])(msg)
-            except Exception as exc:  # noqa: BLE001 - one bad message is named and skipped, the rest is shown
-                dash.problems.append(f'{conn.topic} at log time {t_ns * 1e-9:.6f} s: {type(exc).__name__}: {exc}')
-            if bar:
-                bar.advance()
+        contents = load(path)
+        decode = contents.decoder()
+    except BagError as exc:
+        raise ValueError(str(exc)) from None
+    kinds = {name: info.type.rsplit('/', 1)[-1] for name, info in contents.topics.items()
+             if info.type.startswith('delta_wing_msgs/') and info.type.rsplit('/', 1)[-1] in HANDLERS}
+    if not kinds:
+        raise ValueError(f'{bag}: no delta_wing_msgs topics (found: {", ".join(sorted(contents.topics)) or "none"})')
+    name = path.name if path.is_dir() else path.stem
+    opened = open_recording(outputs, dashboard_options.get('exaggeration', EXAGGERATION), recording_id=name)
+    dash = Dashboard(opened.recording, **dashboard_options)
+    messages = [m for m in contents.messages if m.topic in kinds]
+    bar = _progress(len(messages)) if progress else None
+    dash.problems = list(contents.problems)   # a damaged bag: what could be read is shown, the damage named
+    for raw in messages:
+        kind = kinds[raw.topic]
+        try:
+            msg = decode(raw.data, contents.topics[raw.topic].type)
+            if until_s is None or kind == 'ModeShapes' or (_sim_time(msg) or 0.0) <= until_s:
+                getattr(dash, HANDLERS[kind])(msg)
+        except Exception as exc:  # noqa: BLE001 - one bad message is named and skipped, the rest is shown
+            dash.problems.append(f'{raw.topic} at log time {raw.log_time_ns * 1e-9:.6f} s: {type(exc).__name__}: {exc}')
         if bar:
-            bar.close()
-        dash.finish()
-        dash.urls = opened.urls
-        return dash
-    finally:
-        reader.close()
+            bar.advance()
+    if bar:
+        bar.close()
+    dash.finish()
+    dash.urls = opened.urls
+    return dash
 
 
 class _progress:
@@ -117,7 +112,7 @@ def run(args) -> int:
         print(f'rig bag2rrd: {exc}', file=sys.stderr)
         return 1
     for problem in dash.problems:
-        print(f'rig bag2rrd: skipped {problem}', file=sys.stderr)
+        print(f'rig bag2rrd: warning: {problem}', file=sys.stderr)
     c = dash.counts
     print(f'{c["wing_state"]} wing-state chunks, {c["gust"]} gust chunks, {c["vibrometer_record"]} vibrometer '
           f'records, {c["scan_result"]} scan results, {c["status"]} status reports -> {c["mesh_frames"]} plate '

@@ -20,6 +20,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
 from deltawing_contract.interfaces import message_class
+from deltawing_contract.lifetime import die_with_parent
 
 from .bag.writer import BagWriter
 
@@ -139,9 +140,10 @@ def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None,
     def _stop(signum, frame):
         stop['flag'] = True
 
+    die_with_parent()   # started by the launcher: SIGTERM (finalise the bag) when the launcher dies
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, _stop)
-    signal.signal(signal.SIGTERM, _stop)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _stop)
     writer = BagWriter(bag_dir, **(writer_kwargs or {}))
     node = Recorder(writer, wanted)
     executor = SingleThreadedExecutor()

@@ -108,6 +108,8 @@ def run(args) -> int:
 
 def main():
     """Entry point of the launcher's `replay` node (parameters from --ros-args)."""
+    from deltawing_contract.lifetime import die_with_parent
+    die_with_parent()
     sys.exit(spin({}))
 
 

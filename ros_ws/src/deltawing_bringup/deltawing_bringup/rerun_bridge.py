@@ -19,6 +19,7 @@ import rclpy
 from delta_wing_msgs.msg import (GustChunk, ModeShapes, RigStatus, ScanPointResult, VibrometerRecord,
                                  WingStateChunk)
 from deltawing_contract import qos, topics
+from deltawing_contract.lifetime import die_with_parent
 from deltawing_contract.node import declare_parameters
 from deltawing_contract.parameters import ParameterError
 from deltawing_contract.stamps import split
@@ -110,6 +111,7 @@ class BridgeNode(Node):
 
 
 def main(args=None):
+    die_with_parent()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -6,8 +6,35 @@ other, and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST keeps DDS traffic on the loop
 import os
 import random
 
-# Domain IDs 0..101 are safe for Fast DDS' default port mapping (ROS 2 docs, "The ROS_DOMAIN_ID").
-DOMAIN_ID_RANGE = (1, 101)
+# Domain IDs 0..101 are safe for Fast DDS' default port mapping on Linux (ROS 2 docs, "The
+# ROS_DOMAIN_ID": larger ones collide with the ephemeral ports or exceed the port range).
+DOMAIN_ID_MAX = 101
+DOMAIN_ID_RANGE = (1, DOMAIN_ID_MAX)   # where a free one is picked (0 is everybody's default)
+
+
+def domain_error(value) -> str:
+    """'' if value is a domain id the rig uses, else why not (one line)."""
+    try:
+        n = int(str(value).strip())
+    except ValueError:
+        return f'a ROS domain id is a whole number in 0..{DOMAIN_ID_MAX}, got {value!r}'
+    if not 0 <= n <= DOMAIN_ID_MAX:
+        return (f'a ROS domain id must be in 0..{DOMAIN_ID_MAX} (the ids whose DDS ports are valid on Linux), '
+                f'got {n}')
+    return ''
+
+
+def requested_domain_id(option=None, environ=None):
+    """The domain a command was asked for: --domain-id, else $ROS_DOMAIN_ID, else None (pick one).
+
+    ValueError (one line) when the value is not a valid domain id."""
+    environ = os.environ if environ is None else environ
+    for value, what in ((option, '--domain-id'), (environ.get('ROS_DOMAIN_ID') or None, 'ROS_DOMAIN_ID')):
+        if value is not None:
+            if domain_error(value):
+                raise ValueError(f'{what} {value}: {domain_error(value)}')
+            return int(value)
+    return None
 
 
 def pick_domain_id(rng=None) -> int:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import signal
+from deltawing_contract.chunks import gust_arrays, place, rate_change
 from deltawing_contract.stamps import seconds
 
 from gust_generator.analysis import frequency_track_hz, psd, sweep_periods
@@ -51,44 +52,27 @@ def read_run(bag) -> dict:
     if gust:
         msgs = _one_rate(out, '/gust', [gust[k] for k in sorted(gust)], lambda m: float(m.sample_rate_hz))
         out['fs'] = float(msgs[0].sample_rate_hz)
-        out['gust_first_index'], (out['gust_rad'], out['gust_freq_hz']) = _place(
-            msgs, lambda m: m.first_sample_index, lambda m: np.asarray(m.angle_rad, float),
-            lambda m: np.asarray(m.instantaneous_frequency_hz, float))
+        out['gust_first_index'], out['gust_rad'], out['gust_freq_hz'] = gust_arrays(msgs)
     if wing:
         msgs = _one_rate(out, '/wing_state', [wing[k] for k in sorted(wing)], lambda m: 1.0 / float(m.dt_s))
         out['dt'] = float(msgs[0].dt_s)
-        out['wing_first_index'], (out['w_over_h'], out['w_dot']) = _place(
+        out['wing_first_index'], (out['w_over_h'], out['w_dot']) = place(
             msgs, lambda m: m.first_step_index, lambda m: np.asarray(m.w_m, float) / m.thickness_m,
-            lambda m: np.asarray(m.w_dot_mps, float))
+            lambda m: m.w_dot_mps)
     out['records'] = sorted(records, key=lambda r: r.sequence)
     return out
 
 
 def _one_rate(out, topic, msgs, rate):
     """The chunks before the first whose rate differs from the first chunk's (named in problems)."""
-    r0 = rate(msgs[0])
-    for i, m in enumerate(msgs):
-        r = rate(m)
-        if not abs(r - r0) <= 1e-9 * r0:
-            t = seconds(m.header.stamp)
-            out['rate_change'][topic] = {'t_s': t, 'from_hz': r0, 'to_hz': r}
-            out['problems'].append(f'{topic}: the run changes airspeed at t = {t:.3f} s (sample rate {r0:.6g} -> '
-                                   f'{r:.6g} Hz); analysed up to that change only')
-            return msgs[:i]
-    return msgs
-
-
-def _place(msgs, first, *fields):
-    """(first index, arrays) of chunks placed at their own sample indices; NaN where none."""
-    k0 = min(int(first(m)) for m in msgs)
-    n = max(int(first(m)) - k0 + len(fields[0](m)) for m in msgs)
-    arrays = [np.full(n, np.nan) for _ in fields]
-    for m in msgs:
-        k = int(first(m)) - k0
-        for a, get in zip(arrays, fields):
-            v = get(m)
-            a[k:k + v.size] = v
-    return k0, arrays
+    i = rate_change(msgs, rate)
+    if i is None:
+        return msgs
+    r0, r, t = rate(msgs[0]), rate(msgs[i]), seconds(msgs[i].header.stamp)
+    out['rate_change'][topic] = {'t_s': t, 'from_hz': r0, 'to_hz': r}
+    out['problems'].append(f'{topic}: the run changes airspeed at t = {t:.3f} s (sample rate {r0:.6g} -> '
+                           f'{r:.6g} Hz); analysed up to that change only')
+    return msgs[:i]
 
 
 def _filled(x):

@@ -5,6 +5,7 @@ import rclpy
 import rclpy.executors
 from rcl_interfaces.msg import ParameterDescriptor
 
+from .lifetime import die_with_parent
 from .parameters import ParameterError, check, table
 
 
@@ -31,6 +32,7 @@ def run_node(node_class, args=None) -> int:
 
     A node that cannot start with its parameters or configuration (ValueError, ParameterError,
     OSError) prints one line and exits 2, without a traceback: the launcher shows that line."""
+    die_with_parent()
     rclpy.init(args=args)
     node = None
     try:

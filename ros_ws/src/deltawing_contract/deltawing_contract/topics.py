@@ -19,6 +19,10 @@ class Topic:
 
 MSGS = 'delta_wing_msgs/msg/'
 
+#: header.frame_id of every rig message: the tunnel frame (x streamwise from the apex, y spanwise from
+#: the root, z = x cross y; REP-103 right-handed, SI).
+FRAME_ID = 'tunnel'
+
 GUST = Topic('/gust', MSGS + 'GustChunk', depth=1000, latched=True, keep_all_readers=True)
 WING_STATE = Topic('/wing_state', MSGS + 'WingStateChunk', depth=1000, keep_all_readers=True)
 MODE_SHAPES = Topic('/mode_shapes', MSGS + 'ModeShapes', depth=1, latched=True)

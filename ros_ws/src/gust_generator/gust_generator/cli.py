@@ -14,12 +14,13 @@ import sys
 
 import numpy as np
 import yaml
+from deltawing_contract.limits import BOX_LENGTH_M
 
 from gust_generator import analysis, config
 from gust_generator.sources import factory
 
 #: Plant grid step dx = c / 15 with c = 0.381 m (physics brief section 3): the plant runs at U/dx.
-PLANT_DX_M = 0.381 / 15.0
+PLANT_DX_M = BOX_LENGTH_M
 SWEEP_MODES = ('sweep', 'sweep-up', 'sweep-down', 'rsc-sweep')
 TONAL_MODES = ('harmonic', 'rsc-constant')
 TURBULENCE_MODES = ('dryden', 'von-karman')

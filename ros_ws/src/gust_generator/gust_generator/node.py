@@ -131,7 +131,7 @@ class GustGeneratorNode(Node):
     def publish_chunk(self, c):
         msg = GustChunk()
         msg.header.stamp.sec, msg.header.stamp.nanosec = split(c['t0_s'])
-        msg.header.frame_id = 'tunnel'
+        msg.header.frame_id = topics.FRAME_ID
         msg.sequence = c['sequence']
         msg.first_sample_index = c['first_sample_index']
         msg.sample_rate_hz = c['sample_rate_hz']

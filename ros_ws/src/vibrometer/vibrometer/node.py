@@ -93,7 +93,7 @@ class VibrometerNode(Node):
 
     def publish_record(self, rec):
         m = VibrometerRecord()
-        m.header.stamp, m.header.frame_id = stamp(rec.t_first_s), 'tunnel'
+        m.header.stamp, m.header.frame_id = stamp(rec.t_first_s), topics.FRAME_ID
         m.sequence = self.sequence
         self.sequence += 1
         m.scan_point_index, m.scan_point_id = rec.point.index, rec.point.id
@@ -109,11 +109,11 @@ class VibrometerNode(Node):
         del recent[:-self.spectrum.n_averages]
         self.publish_result(recent, m.header.stamp)
 
-    def publish_result(self, records, stamp):
+    def publish_result(self, records, header_stamp):
         r = analyse_point(records, self.spectrum, self.thickness_m, self.flutter_hz)
         point = records[-1].point
         m = ScanPointResult()
-        m.header.stamp, m.header.frame_id = stamp, 'tunnel'
+        m.header.stamp, m.header.frame_id = header_stamp, topics.FRAME_ID
         m.scan_point_index, m.scan_point_id = point.index, point.id
         m.position.x, m.position.y = float(point.x_m), float(point.y_m)
         m.record_sequences = [int(s) for s in r.record_sequences]

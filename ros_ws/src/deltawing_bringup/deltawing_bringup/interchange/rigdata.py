@@ -13,8 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from deltawing_contract.chunks import gust_arrays, rate_change
 from deltawing_contract.stamps import seconds
 from deltawing_contract.status import RecordStatus
+from deltawing_contract.topics import FRAME_ID
 
 from ..bag.contents import load
 from ..bag.typesupport import TypeSupport
@@ -95,7 +97,7 @@ def to_bag(bag_dir, records, gust=None, custom_data=None) -> dict:
         for r in records:
             n = r.velocity_mps.size
             msg = T[REC_TYPE](
-                header=T['std_msgs/msg/Header'](stamp=_time(store, r.t_first_s), frame_id='tunnel'),
+                header=T['std_msgs/msg/Header'](stamp=_time(store, r.t_first_s), frame_id=FRAME_ID),
                 sequence=int(r.sequence), scan_point_index=int(r.scan_point_index), scan_point_id=str(r.scan_point_id),
                 position=T['geometry_msgs/msg/Point'](x=float(r.x_m), y=float(r.y_m), z=float(r.z_m)),
                 direction=T['geometry_msgs/msg/Vector3'](*(float(v) for v in r.direction)),
@@ -113,7 +115,7 @@ def to_bag(bag_dir, records, gust=None, custom_data=None) -> dict:
                 stop = min(g.size, start + gust.chunk_size)
                 k0 = gust.first_sample_index + start
                 msg = T[GUST_TYPE](
-                    header=T['std_msgs/msg/Header'](stamp=_time(store, k0 / gust.sample_rate_hz), frame_id='tunnel'),
+                    header=T['std_msgs/msg/Header'](stamp=_time(store, k0 / gust.sample_rate_hz), frame_id=FRAME_ID),
                     sequence=seq, first_sample_index=k0, sample_rate_hz=float(gust.sample_rate_hz),
                     reference_station_x_m=float(gust.reference_station_x_m), airspeed_mps=float(gust.airspeed_mps),
                     mode=gust.mode, angle_rad=g[start:stop], instantaneous_frequency_hz=f[start:stop],
@@ -151,18 +153,12 @@ def _gust(bag, chunks):
     refused, naming the time of the first chunk at the new rate (its header.stamp)."""
     from .mapping import MappingError
     fs = float(chunks[0].sample_rate_hz)
-    for m in chunks:
-        if not abs(float(m.sample_rate_hz) - fs) <= 1e-9 * fs:
-            t = seconds(m.header.stamp)
-            raise MappingError(f'{bag}: /gust: the run changes airspeed at t = {t:.3f} s (sample rate {fs:.6g} -> '
-                               f'{float(m.sample_rate_hz):.6g} Hz); one gust record has one sample rate')
-    k0 = int(chunks[0].first_sample_index)
-    n = max(int(m.first_sample_index) - k0 + len(m.angle_rad) for m in chunks)
-    angle, freq = np.full(n, np.nan), np.full(n, np.nan)
-    for m in chunks:
-        k = int(m.first_sample_index) - k0
-        angle[k:k + len(m.angle_rad)] = np.asarray(m.angle_rad, float)
-        freq[k:k + len(m.instantaneous_frequency_hz)] = np.asarray(m.instantaneous_frequency_hz, float)
+    i = rate_change(chunks, lambda m: float(m.sample_rate_hz))
+    if i is not None:
+        m = chunks[i]
+        raise MappingError(f'{bag}: /gust: the run changes airspeed at t = {seconds(m.header.stamp):.3f} s (sample '
+                           f'rate {fs:.6g} -> {float(m.sample_rate_hz):.6g} Hz); one gust record has one sample rate')
+    k0, angle, freq = gust_arrays(chunks)
     c0 = chunks[0]
     return Gust(fs, k0, angle, freq, float(c0.airspeed_mps), float(c0.reference_station_x_m), c0.mode,
                 len(c0.angle_rad))

@@ -1,11 +1,19 @@
 """`./rig launch SCENARIO.yaml [--live] [--record BAG]`: run the rig's nodes as processes.
 
+Before anything starts, the whole scenario is checked (launch/validate.py: every node parameter
+against the contract's tables, every config file, the shared airspeed, the timeline, the
+recording path) and refused with file, line and key: exit 2, nothing started.
 Every node is its own process (`python -m MODULE --ros-args --params-file ...`) in its own process
-group, on a private ROS_DOMAIN_ID with localhost-only discovery. The launcher watches them: a node
-that dies is reported (with the tail of its log) and the others keep running; the run ends at the
-scenario's end (every node idle, a timeline stop, or duration_s), on Ctrl-C or SIGTERM. Shutdown
-is SIGINT to every node (SIGKILL after a grace period), the recorder last so it keeps every
-message. Exit status: 0 when every node ran and stopped cleanly, 1 when one failed.
+group, on ROS_DOMAIN_ID (--domain-id, else $ROS_DOMAIN_ID, else a free private one) with
+localhost-only discovery; a domain other participants already use is refused (an asked-for one)
+or left for another free one (a picked one), and a second run that joins during the run ends it.
+The launcher watches every node and the recorder: one that exits, or reports FAULT, ends the run
+within seconds with its reason and the tail of its log. Every child dies with the launcher,
+whatever kills it (parent-death signal, deltawing_contract/lifetime.py). The run ends at the
+scenario's end (every source idle, a timeline stop, or duration_s), on Ctrl-C, SIGTERM or SIGHUP.
+Shutdown is SIGINT to every node (SIGKILL after a grace period), the recorder last so it keeps
+every message. Exit status: 0 when the run completed and every process stopped cleanly, 1 when
+it did not (a node or the recorder failed, a fault, a divergence), 2 for a refused scenario.
 The timeline runs in simulation time, read from the nodes' RigStatus reports.
 --dashboard [serve|spawn|FILE.rrd] adds the Rerun bridge (rerun_bridge node, started first and
 counted by the start gates so it misses nothing; the run drains before stopping it).
@@ -20,10 +28,11 @@ import tempfile
 import time
 
 import yaml
-from deltawing_contract.topics import SOURCE_NODES
 
-from ..ros_env import private_env
-from .scenario import Scenario
+from deltawing_contract.lifetime import ENV as LAUNCHER_PID_ENV
+
+from ..ros_env import pick_domain_id, private_env, requested_domain_id
+from .scenario import Scenario, ScenarioError
 
 GRACE_S = 10.0
 DRAIN_S = 2.0   # before stopping the nodes, let the recorder take what is still in flight
@@ -76,7 +85,8 @@ class NodeProcess:
 
 
 class Launcher:
-    def __init__(self, scenario: Scenario, live=False, record=None, domain_id=None, workdir=None):
+    def __init__(self, scenario: Scenario, live=False, record=None, domain_id=None, workdir=None,
+                 domain_fixed=None):
         self.scenario = scenario
         self.live = live or scenario.pacing == 'live'
         # batch mode runs far ahead of any service call: the gust stream holds at every timeline time
@@ -84,12 +94,32 @@ class Launcher:
         has_generator = any(n.module == 'gust_generator.node' for n in scenario.nodes)
         self.holds = [] if self.live or not has_generator else sorted({float(a.at_s) for a in scenario.timeline})
         self.record = record
+        self.domain_fixed = domain_id is not None if domain_fixed is None else domain_fixed
         self.env = private_env(domain_id)
+        self.env[LAUNCHER_PID_ENV] = str(os.getpid())
         self.workdir = workdir or tempfile.mkdtemp(prefix=f'rig-launch-{scenario.name}-')
         self.nodes = []
         self.recorder = None
         self.failed = []
         self._stop = False
+        self.signal_name = None
+
+    def claim_domain(self, tries=10):
+        """Make sure no other participants are on the run's domain (ScenarioError if asked-for and taken)."""
+        from ..domain_probe import nodes_on_domain
+        for _ in range(tries):
+            domain = int(self.env['ROS_DOMAIN_ID'])
+            others = nodes_on_domain(domain)
+            if not others:
+                return domain
+            listed = ", ".join(others[:6]) + (" ..." if len(others) > 6 else "")
+            if self.domain_fixed:
+                raise ScenarioError(f'ROS_DOMAIN_ID {domain} is in use by {len(others)} other node(s) ({listed}); '
+                                    'two runs on one domain would mix their topics: give another --domain-id')
+            new = pick_domain_id()
+            say(f'ROS_DOMAIN_ID {domain} is in use ({listed}); moving to {new}')
+            self.env['ROS_DOMAIN_ID'] = str(new)
+        raise ScenarioError(f'no free ROS domain found in {tries} tries; give one with --domain-id')
 
     # --- processes -----------------------------------------------------------------------------
     def _start_recorder(self):
@@ -97,7 +127,8 @@ class Launcher:
                 f'pacing={"live" if self.live else "batch"}', f'ros_domain_id={self.env["ROS_DOMAIN_ID"]}']
         for n in self.scenario.nodes:
             meta.append(f'parameters.{n.name}={yaml.safe_dump(n.parameters, default_flow_style=True).strip()}')
-        log = open(os.path.join(self.workdir, 'recorder.log'), 'w')
+        self.recorder_log = os.path.join(self.workdir, 'recorder.log')
+        log = open(self.recorder_log, 'w')
         self.recorder = subprocess.Popen(
             [sys.executable, '-m', 'deltawing_bringup.cli', 'record', '--all', '-o', self.record,
              '--meta', *meta], env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
@@ -138,18 +169,25 @@ class Launcher:
                 say(f'dashboard: http://127.0.0.1:{spec.parameters.get("web_port", 9090)}/?url={grpc}')
 
     def check_processes(self):
-        """Report nodes that exited; True while at least one node still runs."""
+        """Nodes and recorder that exited: each is a failure while the run goes on; the reason, or ''."""
+        reason = ''
         for n in self.nodes:
             code = n.poll()
             if code is not None and not n.reported:
                 n.reported = True
-                if code in CLEAN_EXITS and not self._stop:
-                    say(f'{n.spec.name} exited (code {code})')
-                elif code not in CLEAN_EXITS:
-                    self.failed.append(n.spec.name)
-                    say(f'FAILED: {n.spec.name} exited with code {code}; the others keep running. '
-                        f'Last lines of {n.log_path}:\n{n.tail()}')
-        return any(n.poll() is None for n in self.nodes)
+                if self._stop and code in CLEAN_EXITS:
+                    continue
+                self.failed.append(n.spec.name)
+                last = _last_line(n.tail())
+                say(f'FAILED: {n.spec.name} exited with code {code}{": " + last if last else ""}. '
+                    f'Last lines of {n.log_path}:\n{n.tail()}')
+                reason = reason or f'{n.spec.name} exited with code {code}{": " + last if last else ""}'
+        if self.recorder is not None and not self._stop and self.recorder.poll() is not None \
+                and 'recorder' not in self.failed:
+            self.failed.append('recorder')
+            reason = reason or f'the recorder exited with code {self.recorder.returncode} (see {self.recorder_log})'
+            say(f'FAILED: {reason}; what it wrote so far is in {self.record}')
+        return reason
 
     def shutdown(self):
         self._stop = True
@@ -172,17 +210,27 @@ class Launcher:
                 os.killpg(self.recorder.pid, signal.SIGKILL)
                 code = self.recorder.wait()
             if code not in CLEAN_EXITS:
-                self.failed.append('recorder')
-                say(f'FAILED: recorder exited with code {code}')
+                if 'recorder' not in self.failed:
+                    self.failed.append('recorder')
+                    say(f'FAILED: recorder exited with code {code}')
+                say(f'the bag may be torn: `rig bag info {self.record}` names the damage, '
+                    f'`rig bag repair {self.record}` recovers every intact chunk')
             else:
                 say(f'bag finalised: {self.record}')
 
     # --- the run -------------------------------------------------------------------------------
     def run(self) -> int:
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):   # SIGHUP: the terminal was closed
             signal.signal(sig, self._on_signal)
         from .supervisor import Supervisor  # rclpy only from here on
-        self.start()
+        try:
+            self.start()
+        except (RuntimeError, OSError) as exc:
+            say(f'FAILED to start: {exc}')
+            self.failed.append('start')
+            self.shutdown()
+            say(f'run failed: {", ".join(self.failed)}')
+            return 1
         os.environ.update({k: self.env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
         supervisor = Supervisor(self.scenario, holds=self.holds)
         t_end = None if self.scenario.duration_s is None else time.monotonic() + self.scenario.duration_s
@@ -190,22 +238,25 @@ class Launcher:
         try:
             while not self._stop:
                 supervisor.spin_once(0.05)
-                if not self.check_processes():
-                    break
-                sources = [n for n in self.nodes if n.spec.name in SOURCE_NODES]
-                if sources and all(n.poll() is not None for n in sources):
-                    # nothing can feed the graph any more (gust generator and plant, or the replay)
-                    reason = f'the {" and ".join(n.spec.name for n in sources)} exited (nothing else feeds the graph)'
+                problem = self.check_processes()   # a node or the recorder died (named in self.failed)
+                if not problem:
+                    problem = supervisor.problem()  # a node reports FAULT, another run joined the domain
+                    if problem:
+                        self.failed.append(problem.split(':')[0])
+                if problem:
+                    reason = problem
                     break
                 done = supervisor.finished(self.scenario.stop_when)
                 if done:
                     reason = done
+                    if supervisor.failed:
+                        self.failed.append(done)
                     break
                 if t_end is not None and time.monotonic() > t_end:
                     reason = f'duration_s = {self.scenario.duration_s} s reached'
                     break
             else:
-                reason = 'signal received'
+                reason = f'{self.signal_name or "signal"} received'
         finally:
             supervisor.close()
             say(f'stopping: {reason}')
@@ -217,14 +268,22 @@ class Launcher:
         return 0
 
     def _on_signal(self, signum, frame):
+        self.signal_name = signal.Signals(signum).name
         self._stop = True
+
+
+def _last_line(text):
+    """The last non-empty line of a log tail (the one-line reason a node gave before it exited)."""
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    return lines[-1][:300] if lines else ''
 
 
 def add_arguments(parser):
     parser.add_argument('scenario', help='scenario YAML file (see scenarios/)')
     parser.add_argument('--live', action='store_true', help='pace to wall-clock time (as in the tunnel)')
     parser.add_argument('--record', metavar='BAG', help='record every topic to this rosbag2/MCAP bag')
-    parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: a free private one)')
+    parser.add_argument('--domain-id', metavar='N', help='ROS_DOMAIN_ID, 0..101 (default: $ROS_DOMAIN_ID if set, '
+                        'else a free private one)')
     parser.add_argument('--log-dir', help='where node logs go (default: a new temp dir)')
     parser.add_argument('--dashboard', action='append', nargs='?', const='serve', metavar='serve|spawn|FILE.rrd',
                         help='add the Rerun bridge: serve (gRPC + web viewer, the default), spawn, or save to '
@@ -234,9 +293,20 @@ def add_arguments(parser):
 
 
 def _apply_overrides(scenario, items):
-    """--set NODE.PARAM=VALUE (VALUE read as YAML) onto the scenario's node parameters."""
-    from .scenario import ScenarioError
+    """--set NODE.PARAM=VALUE (VALUE read as YAML) onto the scenario's node parameters.
+
+    The airspeed is one setting of the tunnel: --set of the plant's or the generator's airspeed_mps
+    sets both (unless both are --set), so `--set delta_wing_sim.airspeed_mps=30` runs the rig at 30."""
     nodes = {n.name: n for n in scenario.nodes}
+    shared = ('gust_generator', 'delta_wing_sim')
+    explicit = {i.partition('=')[0] for i in items}
+    for item in items:
+        key, _, value = item.partition('=')
+        node, _, param = key.partition('.')
+        if param == 'airspeed_mps' and node in shared:
+            other = shared[1 - shared.index(node)]
+            if other in nodes and f'{other}.airspeed_mps' not in explicit:
+                items = list(items) + [f'{other}.airspeed_mps={value}']
     for item in items:
         key, sep, value = item.partition('=')
         node, dot, param = key.partition('.')
@@ -247,6 +317,7 @@ def _apply_overrides(scenario, items):
                                 f'(nodes: {", ".join(nodes)})')
         try:
             nodes[node].parameters[param] = yaml.safe_load(value)
+            nodes[node].where[param] = f'--set {item}'
         except yaml.YAMLError as exc:
             raise ScenarioError(f'--set {item!r}: value is not YAML: {exc}') from None
 
@@ -270,14 +341,23 @@ def _add_dashboard(scenario, outputs):
 
 
 def run(args) -> int:
-    from .scenario import ScenarioError, load
+    from .scenario import load
+    from .validate import validate
     try:
+        domain = requested_domain_id(args.domain_id)
         scenario = load(args.scenario)
         _add_dashboard(scenario, args.dashboard or [])
         _apply_overrides(scenario, args.set)
-    except ScenarioError as exc:
+        validate(scenario, args.record)
+    except (ScenarioError, ValueError) as exc:
         print(f'rig launch: {exc}', file=sys.stderr)
         return 2
     if args.log_dir:
         os.makedirs(args.log_dir, exist_ok=True)
-    return Launcher(scenario, args.live, args.record, args.domain_id, args.log_dir).run()
+    launcher = Launcher(scenario, args.live, args.record, domain, args.log_dir)
+    try:
+        launcher.claim_domain()
+    except ScenarioError as exc:
+        print(f'rig launch: {exc}', file=sys.stderr)
+        return 2
+    return launcher.run()

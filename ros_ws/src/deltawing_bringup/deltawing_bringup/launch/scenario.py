@@ -49,6 +49,7 @@ class NodeSpec:
     module: str
     parameters: dict = field(default_factory=dict)
     required: bool = True
+    where: dict = field(default_factory=dict)   # parameter -> 'file:line' (or '--set') it was given at
 
 
 @dataclass
@@ -56,6 +57,7 @@ class Action:
     at_s: float
     action: str
     args: dict
+    where: str = ''
 
 
 @dataclass
@@ -151,7 +153,10 @@ def load(path) -> Scenario:
         if not isinstance(params, dict):
             raise _err(path, settings['parameters'][1], f'parameters of {nname!r} must be a mapping')
         required = bool(_plain(settings['required'][1])) if 'required' in settings else True
-        nodes.append(NodeSpec(nname, module, params, required))
+        where = {'': f'{path}:{knode.start_mark.line + 1}'}
+        if 'parameters' in settings and isinstance(settings['parameters'][1], yaml.MappingNode):
+            where.update({_plain(k): f'{path}:{k.start_mark.line + 1}' for k, _ in settings['parameters'][1].value})
+        nodes.append(NodeSpec(nname, module, params, required, where))
 
     timeline = []
     if 'timeline' in top:
@@ -173,7 +178,7 @@ def load(path) -> Scenario:
                 raise _err(path, item, f'action {action!r} takes {sorted(ACTIONS[action]) or "no arguments"}'
                                        f'{"; missing " + str(sorted(missing)) if missing else ""}'
                                        f'{"; unknown " + str(sorted(extra)) if extra else ""}')
-            timeline.append(Action(at, action, args))
+            timeline.append(Action(at, action, args, f'{path}:{item.start_mark.line + 1}'))
     timeline.sort(key=lambda a: a.at_s)
     if stop_when == 'timeline' and not any(a.action == 'stop' for a in timeline):
         raise _err(path, top['stop_when'][1], "stop_when 'timeline' needs a stop action in the timeline")

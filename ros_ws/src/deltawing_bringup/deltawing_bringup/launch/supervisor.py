@@ -6,6 +6,7 @@ Batch mode: the gust generator holds the stream at every timeline time (paramete
 the actions due there have been answered the supervisor releases it (~/release_hold), so an action
 takes effect at the first gust sample at or after its time, not wherever the batch had got to.
 """
+import os
 import time
 
 import rclpy
@@ -22,6 +23,7 @@ from std_srvs.srv import Trigger
 SERVICES = {'set_gust': topics.SET_GUST, 'set_airspeed': topics.SET_AIRSPEED, 'set_scan': topics.SET_SCAN}
 
 
+GRAPH_CHECK_S = 1.0     # how often the graph is checked for a second run on the same domain
 SERVICE_WAIT_S = 10.0   # how long a due action waits for its node's service to appear
 CATCH_UP_TOL_S = 0.1    # a consumer within this of the sources' end time has caught up
 CONSUMER_LAG_S = 0.05   # the vibrometer's time trails its input by its interpolation stencil
@@ -66,6 +68,8 @@ class Supervisor:
         self.release = self.node.create_client(Trigger, topics.RELEASE_HOLD[1])
         self.releasing = None   # (hold time, future) of a release call in flight
         self.waiting_since = None
+        self.failed = False          # the scenario ended without completing (a divergence)
+        self.checked_graph_at = time.monotonic()
 
     def _on_status(self, name, msg):
         old = self.status.get(name)
@@ -146,12 +150,28 @@ class Supervisor:
             return
         self.calls.append((action.action, client.call_async(req)))
 
+    def problem(self):
+        """Why the run cannot go on ('' if it can): a node reports FAULT, or another run shares the domain."""
+        faulted = [n for n in self.watched if n in self.status and self.status[n].state == State.FAULT]
+        if faulted:
+            return f'{faulted[0]} reports FAULT: {self.status[faulted[0]].reason}'
+        now = time.monotonic()
+        if now - self.checked_graph_at >= GRAPH_CHECK_S:
+            self.checked_graph_at = now
+            names = [n for n, _ in self.node.get_node_names_and_namespaces()]
+            twice = sorted({n for n in names if names.count(n) > 1 and n in self.watched})
+            if twice:
+                return (f'another run shares ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID")}: two nodes named '
+                        f'{", ".join(twice)}; the topics would mix, so this run stops')
+        return ''
+
     def finished(self, stop_when):
-        """A reason string when the scenario is over, else None."""
+        """A reason string when the scenario is over, else None (self.failed: it did not complete)."""
         if self.stop_requested:
             return 'timeline stop'
         diverged = [n for n in self.sources if n in self.status and self.status[n].state == State.DIVERGED]
         if diverged:   # the plant stopped the run (the generator then waits on back-pressure for ever)
+            self.failed = True
             return f'{diverged[0]} diverged: {self.status[diverged[0]].reason}'
         if stop_when == 'end_of_stream' and self.sources and all(
                 n in self.ever_active and self.status[n].state not in ACTIVE for n in self.sources):

@@ -16,6 +16,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
+from deltawing_contract.chunks import gust_arrays, rate_change
 from scipy import signal
 
 from gust_generator import validation
@@ -83,21 +84,20 @@ def read_bag_gust(bag_path, topic: str = '/gust') -> tuple[np.ndarray, float]:
                              f'{sorted({c.topic for c in reader.connections})}')
         for conn, _, raw in reader.messages(connections=conns):
             m = reader.deserialize(raw, conn.msgtype)
-            chunks.append((int(m.first_sample_index), int(m.sequence), float(m.sample_rate_hz),
-                           np.asarray(m.angle_rad, dtype=np.float64)))
+            chunks.append(m)
     if not chunks:
         raise ValueError(f'{bag_path}: topic {topic} holds no messages')
-    chunks.sort(key=lambda c: c[0])
-    rates = {c[2] for c in chunks}
-    if len(rates) != 1:
-        raise ValueError(f'{bag_path}:{topic}: the sample rate changes within the record ({sorted(rates)} Hz)')
-    expected = chunks[0][0]
-    for (first, seq, _, angle), prev in zip(chunks, [None] + chunks[:-1]):
-        if first != expected or (prev is not None and seq != prev[1] + 1):
-            raise ValueError(f'{bag_path}:{topic}: chunk {seq} starts at sample {first}, expected '
-                             f'{expected}: a chunk is missing; refusing to interpolate over it')
-        expected = first + len(angle)
-    return np.concatenate([c[3] for c in chunks]), rates.pop()
+    chunks.sort(key=lambda m: m.first_sample_index)
+    if rate_change(chunks, lambda m: float(m.sample_rate_hz)) is not None:
+        rates = sorted({float(m.sample_rate_hz) for m in chunks})
+        raise ValueError(f'{bag_path}:{topic}: the sample rate changes within the record ({rates} Hz)')
+    k0, angle, _ = gust_arrays(chunks)   # placed at their own indices: NaN where a chunk is missing
+    lost = np.flatnonzero(np.isnan(angle))
+    if lost.size:
+        end = int(np.argmax(np.append(np.diff(lost) > 1, True)))   # last of the first run of lost samples
+        raise ValueError(f'{bag_path}:{topic}: gust samples {k0 + lost[0]}..{k0 + lost[end]} are missing (a chunk '
+                         'was lost); refusing to interpolate over it')
+    return angle, float(chunks[0].sample_rate_hz)
 
 
 class PlaybackSource(GustSource):

@@ -1,0 +1,144 @@
+"""Everything about a scenario that can be checked before any process starts (no ROS).
+
+Every node parameter against that node's table (deltawing_contract/parameters.py: name, type,
+range), every config file a node will read (loaded by the same library code the node uses), the
+airspeed the generator and the plant must share, the timeline's values and the recording path. The
+first problem is raised as a ScenarioError naming the file and line (or the --set option) and the
+key, so the launcher refuses the scenario and starts nothing.
+"""
+from __future__ import annotations
+
+import os
+
+from deltawing_contract import parameters
+from deltawing_contract.limits import airspeed_error
+from deltawing_contract.parameters import ParameterError
+
+from .scenario import NODE_MODULES, ScenarioError
+
+
+def _where(spec, key):
+    return spec.where.get(key) or spec.where.get('') or spec.name
+
+
+def _fail(spec, key, reason):
+    return ScenarioError(f'{_where(spec, key)}: nodes.{spec.name}.parameters.{key}: {reason}')
+
+
+def _loads(what, spec, key, build):
+    """Run build() (the node's own loading code); any failure becomes one line naming the key."""
+    try:
+        return build()
+    except ScenarioError:
+        raise
+    except (ValueError, KeyError, TypeError, OSError, ArithmeticError) as exc:
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise _fail(spec, key, f'{what}: {text}') from None
+
+
+def _gust(spec, p):
+    import yaml
+
+    from gust_generator.config import config_dir, load_yaml
+    from gust_generator.stream import GustStream
+
+    def build():
+        if p['config_yaml']:
+            config = yaml.safe_load(p['config_yaml'])
+        else:
+            name = p['config_file']
+            path = name if os.path.sep in name else str(config_dir() / name)
+            if not os.path.isfile(path):
+                raise OSError(f'no such gust config file {path}')
+            config = load_yaml(path)
+        if not isinstance(config, dict):
+            raise ValueError('a gust config must be a YAML mapping')
+        return GustStream(config, p['airspeed_mps'] / p['box_length_m'], p['chunk_size'], p['duration_s'] or None)
+    _loads('gust config', spec, 'config_yaml' if p['config_yaml'] else 'config_file', build)
+
+
+def _plant(spec, p):
+    from delta_wing_sim.plant import PlantConfig
+    overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option') if p[k] is not None}
+    if p['config_file'] and not os.path.isfile(p['config_file']):
+        raise _fail(spec, 'config_file', f'no such plant config file {p["config_file"]}')
+    _loads('plant config', spec, 'config_file', lambda: PlantConfig.from_yaml(p['config_file'] or None, **overrides))
+
+
+def _vibrometer(spec, p):
+    from vibrometer.config import load_config, settings_from_config
+
+    def build():
+        if p['config_file'] and not os.path.isfile(p['config_file']):
+            raise OSError(f'no such vibrometer config file {p["config_file"]}')
+        config = load_config(p['config_file'] or None)
+        for section, key, name in (('scan', 'mode', 'scan_mode'), ('scan', 'nx', 'grid_nx'), ('scan', 'ny', 'grid_ny'),
+                                   ('instrument', 'noise_std_mps', 'noise_std_mps'), ('instrument', 'seed', 'seed')):
+            if p[name] is not None:
+                config[section][key] = p[name]
+        return settings_from_config(config)
+    _loads('vibrometer config', spec, 'config_file', build)
+
+
+def _replay(spec, p):
+    if not p['bag']:
+        raise _fail(spec, 'bag', 'the bag to replay is not given (e.g. --set replay.bag=out/demo/bag)')
+    if not os.path.exists(p['bag']):
+        raise _fail(spec, 'bag', f'no such bag {p["bag"]}')
+
+
+def _bridge(spec, p):
+    if not (p['save'] or p['serve'] or p['spawn']):
+        raise _fail(spec, 'save', "no output: set save (an .rrd path), serve or spawn")
+    if p['save']:
+        if not p['save'].endswith('.rrd'):
+            raise _fail(spec, 'save', f'must name an .rrd file, got {p["save"]!r}')
+        parent = os.path.dirname(os.path.abspath(p['save']))
+        if not os.path.isdir(parent) or not os.access(parent, os.W_OK):
+            raise _fail(spec, 'save', f'cannot write into {parent}')
+
+
+CHECKS = {'gust_generator': _gust, 'delta_wing_sim': _plant, 'vibrometer': _vibrometer, 'replay': _replay,
+          'rerun_bridge': _bridge}
+
+
+def check_record_path(record) -> None:
+    """A recording must go to a new bag directory in a writable place."""
+    if record is None:
+        return
+    if os.path.exists(record):
+        raise ScenarioError(f'--record {record}: already exists; give a new bag path (the recorder never '
+                            'overwrites a bag)')
+    parent = os.path.dirname(os.path.abspath(record))
+    if not os.path.isdir(parent):
+        raise ScenarioError(f'--record {record}: no directory {parent}')
+    if not os.access(parent, os.W_OK):
+        raise ScenarioError(f'--record {record}: cannot write into {parent}')
+
+
+def validate(scenario, record=None) -> dict:
+    """Check the whole scenario; node name -> its checked parameters (ScenarioError on the first problem)."""
+    checked = {}
+    for spec in scenario.nodes:
+        if spec.name not in parameters.NODES or spec.module != NODE_MODULES.get(spec.name):
+            continue   # a node of another module: its parameters are its own business
+        try:
+            checked[spec.name] = p = parameters.check(spec.name, spec.parameters)
+        except ParameterError as exc:
+            raise _fail(spec, exc.key, exc.reason) from None
+        CHECKS[spec.name](spec, p)
+    gen, plant = checked.get('gust_generator'), checked.get('delta_wing_sim')
+    if gen and plant and gen['airspeed_mps'] != plant['airspeed_mps']:
+        spec = next(s for s in scenario.nodes if s.name == 'gust_generator')
+        raise _fail(spec, 'airspeed_mps', f'the gust generator runs at {gen["airspeed_mps"]:g} m/s but the plant at '
+                                          f'{plant["airspeed_mps"]:g} m/s; one tunnel has one airspeed (change it '
+                                          'during the run with a set_airspeed timeline action)')
+    for action in scenario.timeline:
+        if action.action == 'set_airspeed' and airspeed_error(action.args['airspeed_mps']):
+            raise ScenarioError(f'{action.where}: timeline set_airspeed: {airspeed_error(action.args["airspeed_mps"])}')
+        if action.action == 'set_gust' and not isinstance(action.args['config'], dict):
+            raise ScenarioError(f'{action.where}: timeline set_gust: config must be a mapping with a mode')
+        if action.action == 'set_scan' and not isinstance(action.args['scan'], dict):
+            raise ScenarioError(f'{action.where}: timeline set_scan: scan must be a mapping')
+    check_record_path(record)
+    return checked
