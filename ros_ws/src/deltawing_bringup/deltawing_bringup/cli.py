@@ -2,9 +2,15 @@
 
 Subcommand modules are imported only when their command runs, so ``./rig --help`` is instant and a
 broken tool cannot take the others down.
+
+A refused command line is one line on stderr, ``rig CMD: ...``, and exit code 2, never a usage dump
+or a traceback: argparse's errors (the ``type=`` checks of deltawing_contract/cli_types.py name the
+option and the reason) and any ValueError or OSError a command's run() raises (a bad value found
+later, a path that cannot be written). RIG_TRACEBACK=1 lets those through with their traceback.
 """
 import argparse
 import importlib
+import os
 import sys
 
 # name -> (module, one-line help). Each module defines add_arguments(parser) and run(args) -> int.
@@ -42,6 +48,22 @@ def _usage() -> str:
     return '\n'.join(lines)
 
 
+class UsageError(Exception):
+    """A refused command line (argparse's error), one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises UsageError instead of printing its usage and exiting (subparsers too)."""
+
+    def error(self, message):
+        raise UsageError(f'{self.prog}: {message}')
+
+
+def one_line(text) -> str:
+    """text on one line (a message never spans lines on stderr)."""
+    return '; '.join(part.strip() for part in str(text).splitlines() if part.strip()) or type(text).__name__
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ('-h', '--help', 'help'):
@@ -57,11 +79,22 @@ def main(argv=None) -> int:
     except ImportError as exc:
         print(f"rig {name}: cannot load {module_name}: {exc}", file=sys.stderr)
         return 1
-    parser = argparse.ArgumentParser(prog=f'rig {name}', description=text,
-                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser = _Parser(prog=f'rig {name}', description=text, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     module.add_arguments(parser)
-    args = parser.parse_args(rest)
-    return int(module.run(args) or 0)
+    try:
+        args = parser.parse_args(rest)
+    except UsageError as exc:
+        print(one_line(exc), file=sys.stderr)
+        return 2
+    if os.environ.get('RIG_TRACEBACK') == '1':
+        return int(module.run(args) or 0)
+    try:
+        return int(module.run(args) or 0)
+    except (ValueError, OSError) as exc:   # a refused value or path found after parsing: one line, exit 2
+        text = str(exc) if isinstance(exc, ValueError) or not getattr(exc, 'strerror', None) else \
+            (f'{exc.filename}: {exc.strerror}' if exc.filename else exc.strerror)
+        print(f'rig {name}: {one_line(text)}', file=sys.stderr)
+        return 2
 
 
 if __name__ == '__main__':

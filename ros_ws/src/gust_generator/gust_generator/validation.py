@@ -47,8 +47,11 @@ def frequency(name: str, value) -> float:
 
 
 def small_angle(name: str, value_rad) -> float:
-    """A gust angle amplitude in rad: finite, >= 0 and within SMALL_ANGLE_LIMIT_RAD."""
-    x = non_negative(name, value_rad)
+    """A gust angle amplitude in rad: finite, >= 0 and within SMALL_ANGLE_LIMIT_RAD (refusals say
+    the angle in deg, the unit the options and files give it in, and in rad)."""
+    x = finite(name, value_rad)
+    if x < 0.0:
+        raise ValueError(f'{name} must be >= 0, got {math.degrees(x):.6g} deg ({x:.6g} rad)')
     if x > SMALL_ANGLE_LIMIT_RAD:
         raise ValueError(
             f'{name} = {math.degrees(x):.3g} deg is beyond small-angle validity '

@@ -23,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      "The discrete-time system, Results).")
     common.add_config_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--ra", type=int, metavar="N", default=common.FromConfig("plant.rom_modes"),
+    parser.add_argument("--ra", type=common.T.positive_int, metavar="N", default=common.FromConfig("plant.rom_modes"),
                         help=common.key_help("plant.rom_modes", "the reported eigenvalues and the "
                                              "R_a the plant runs with"))
 

@@ -18,6 +18,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from deltawing_contract import cli_types as T
 from deltawing_contract.settings import Schema, SettingsError
 
 from ..plant import build_plant
@@ -31,12 +32,10 @@ def analysis_defaults(config=None) -> dict:
 
 
 def parse_range(text: str) -> np.ndarray:
-    """'START:STOP:STEP' (inclusive of STOP within half a step) or 'a,b,c'."""
-    if ":" in text:
-        a, b, s = (float(v) for v in text.split(":"))
-        n = int(np.floor((b - a) / s + 0.5)) + 1
-        return a + s * np.arange(n)
-    return np.array([float(v) for v in text.split(",") if v.strip()])
+    """'START:STOP:STEP' (inclusive of STOP within half a step) or 'a,b,c'; a malformed range
+    (START >= STOP, STEP <= 0, too many points, not numbers) is a ValueError of one line
+    (deltawing_contract.cli_types.parse_range, the check the range options' type= runs)."""
+    return np.asarray(T.parse_range(text), dtype=float)
 
 
 def grid(triple) -> np.ndarray:
@@ -139,11 +138,11 @@ def command(prog: str):
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", metavar="FILE", default=None,
+    parser.add_argument("--config", metavar="FILE", default=None, type=T.existing_file,
                         help="a plant.yaml read in place of the shipped config/plant.yaml (strictly: "
                              "an unknown key or a bad value stops with file:line: key); keys it "
                              "leaves out keep the shipped values")
-    parser.add_argument("--structure", metavar="FILE", default=None,
+    parser.add_argument("--structure", metavar="FILE", default=None, type=T.existing_file,
                         help="a structure.yaml in place of the shipped config/structure.yaml "
                              "(plate parameters, docs/structure.md)")
 
@@ -161,7 +160,8 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
                         help=key_help("plant.form", "docs/plant.md"))
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object on stdout (no progress bar)")
-    parser.add_argument("--plot", metavar="DIR", default=None, help="write PNG plots into DIR")
+    parser.add_argument("--plot", metavar="DIR", default=None, type=T.output_dir,
+                        help="write PNG plots into DIR")
 
 
 def _opt(args, name, default):

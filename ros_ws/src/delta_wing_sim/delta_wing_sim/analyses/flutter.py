@@ -146,7 +146,7 @@ def plot(res: dict, out) -> list:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "Results and V-g / V-f plots: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    parser.add_argument("--speeds", metavar="START:STOP:STEP",
+    parser.add_argument("--speeds", metavar="START:STOP:STEP", type=common.T.range_of("m/s", 0.0, True),
                         default=common.FromConfig("analyses.flutter_speeds_m_s", common.range_text),
                         help=common.key_help("analyses.flutter_speeds_m_s", "or a,b,c"))
     parser.add_argument("--no-full", action="store_true",

@@ -82,17 +82,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      "Results and 'When do the up and down branches separate?').")
     common.add_plant_arguments(parser)
     F, h = common.FromConfig, common.key_help
-    parser.add_argument("--speed", type=float, metavar="U", default=F("analyses.harmonic_speed_m_s"),
+    parser.add_argument("--speed", type=common.T.airspeed, metavar="U", default=F("analyses.harmonic_speed_m_s"),
                         help=h("analyses.harmonic_speed_m_s"))
-    parser.add_argument("--amplitude-deg", type=float, metavar="DEG",
+    parser.add_argument("--amplitude-deg", type=common.T.amplitude_deg, metavar="DEG",
                         default=F("analyses.harmonic_amplitude_deg"),
                         help=h("analyses.harmonic_amplitude_deg"))
-    parser.add_argument("--freqs", metavar="START:STOP:STEP",
+    parser.add_argument("--freqs", metavar="START:STOP:STEP", type=common.T.range_of("Hz", 0.0),
                         default=F("analyses.harmonic_freqs_hz", common.range_text),
                         help=h("analyses.harmonic_freqs_hz", "or a,b,c"))
-    parser.add_argument("--settle", type=float, metavar="S", default=F("analyses.harmonic_settle_s"),
+    parser.add_argument("--settle", type=common.T.float_in("s", 0.0), metavar="S", default=F("analyses.harmonic_settle_s"),
                         help=h("analyses.harmonic_settle_s"))
-    parser.add_argument("--measure", type=float, metavar="S",
+    parser.add_argument("--measure", type=common.T.seconds, metavar="S",
                         default=F("analyses.harmonic_measure_s"), help=h("analyses.harmonic_measure_s"))
 
 

@@ -66,14 +66,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "The limit cycle above flutter: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
     F, h = common.FromConfig, common.key_help
-    parser.add_argument("--speed", type=float, metavar="U", default=F("analyses.lco_speed_m_s"),
+    parser.add_argument("--speed", type=common.T.airspeed, metavar="U", default=F("analyses.lco_speed_m_s"),
                         help=h("analyses.lco_speed_m_s"))
-    parser.add_argument("--disturbance", type=float, metavar="W_OVER_H",
+    parser.add_argument("--disturbance", type=common.T.finite_float, metavar="W_OVER_H",
                         default=F("analyses.lco_disturbance_w_over_h"),
                         help=h("analyses.lco_disturbance_w_over_h"))
-    parser.add_argument("--duration", type=float, metavar="S", default=F("analyses.lco_duration_s"),
+    parser.add_argument("--duration", type=common.T.seconds, metavar="S", default=F("analyses.lco_duration_s"),
                         help=h("analyses.lco_duration_s"))
-    parser.add_argument("--window", type=float, metavar="S", default=F("analyses.lco_window_s"),
+    parser.add_argument("--window", type=common.T.seconds, metavar="S", default=F("analyses.lco_window_s"),
                         help=h("analyses.lco_window_s"))
 
 

@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from deltawing_contract import cli_types as T
 
 #: Paper's theoretical natural frequencies (physics brief s.1), Hz.
 PAPER_HZ = [7.47, 29.61, 33.84, 70.27, 83.78, 107.01, 132.95, 143.91, 153.67, 180.58]
@@ -28,8 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = ("The plate model, its calibration and the in-plane truncation: "
                      "docs/structure.md. The plant builds its structure from the same file.")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
-    parser.add_argument("--plot", metavar="DIR", help="write mode-shape PNGs into DIR")
-    parser.add_argument("--config", "--structure", dest="config", metavar="FILE",
+    parser.add_argument("--plot", metavar="DIR", type=T.output_dir, help="write mode-shape PNGs into DIR")
+    parser.add_argument("--config", "--structure", dest="config", metavar="FILE", type=T.existing_file,
                         help="a structure.yaml read in place of the shipped "
                              "delta_wing_sim/config/structure.yaml (strictly: an unknown key or a "
                              "bad value stops with file:line: key); keys it leaves out keep the "

@@ -370,9 +370,9 @@ def write_index(out: Path, idx, config=None) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", required=True, metavar="DIR",
+    parser.add_argument("--out", required=True, metavar="DIR", type=common.T.output_dir,
                         help="output directory for the PNGs, CSVs and index.md")
-    parser.add_argument("--config", metavar="FILE", default=None,
+    parser.add_argument("--config", metavar="FILE", default=None, type=common.T.existing_file,
                         help="a plant.yaml read in place of the shipped config/plant.yaml: the speeds [m/s], "
                              "gust amplitudes [deg], frequencies [Hz] and times [s] of every figure "
                              "(its analyses section, keys paper_*) and the plant options")

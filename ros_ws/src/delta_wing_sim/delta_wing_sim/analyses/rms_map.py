@@ -118,22 +118,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "rms versus airspeed: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
     F, h = common.FromConfig, common.key_help
-    parser.add_argument("--freqs", metavar="F1,F2,...",
+    parser.add_argument("--freqs", metavar="F1,F2,...", type=common.T.range_of("Hz", 0.0),
                         default=F("analyses.rms_freqs_hz", common.list_text),
                         help=h("analyses.rms_freqs_hz", "or START:STOP:STEP"))
-    parser.add_argument("--speeds", metavar="START:STOP:STEP",
+    parser.add_argument("--speeds", metavar="START:STOP:STEP", type=common.T.range_of("m/s", 0.0, True),
                         default=F("analyses.rms_speeds_m_s", common.range_text),
                         help=h("analyses.rms_speeds_m_s", "or a,b,c"))
-    parser.add_argument("--amplitude-deg", type=float, metavar="DEG",
+    parser.add_argument("--amplitude-deg", type=common.T.amplitude_deg, metavar="DEG",
                         default=F("analyses.harmonic_amplitude_deg"),
                         help=h("analyses.harmonic_amplitude_deg"))
-    parser.add_argument("--duration", type=float, metavar="S", default=F("analyses.rms_duration_s"),
+    parser.add_argument("--duration", type=common.T.seconds, metavar="S", default=F("analyses.rms_duration_s"),
                         help=h("analyses.rms_duration_s"))
-    parser.add_argument("--window", type=float, metavar="S", default=F("analyses.rms_window_s"),
+    parser.add_argument("--window", type=common.T.seconds, metavar="S", default=F("analyses.rms_window_s"),
                         help=h("analyses.rms_window_s"))
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler (default: a local cluster)")
-    parser.add_argument("--workers", type=int, default=2, metavar="N",
+    parser.add_argument("--workers", type=common.T.positive_int, default=2, metavar="N",
                         help="worker processes of the local cluster (machine setting, not plant.yaml)")
 
 

@@ -99,18 +99,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "The sweep-gust response and its envelopes: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
     F, h = common.FromConfig, common.key_help
-    parser.add_argument("--speed", type=float, metavar="U", default=F("analyses.harmonic_speed_m_s"),
+    parser.add_argument("--speed", type=common.T.airspeed, metavar="U", default=F("analyses.harmonic_speed_m_s"),
                         help=h("analyses.harmonic_speed_m_s"))
     parser.add_argument("--direction", choices=("up", "down"), default="up",
                         help="sweep from f-low to f-high (up) or back (down)")
-    parser.add_argument("--amplitude-deg", type=float, metavar="DEG",
+    parser.add_argument("--amplitude-deg", type=common.T.amplitude_deg, metavar="DEG",
                         default=F("analyses.harmonic_amplitude_deg"),
                         help=h("analyses.harmonic_amplitude_deg"))
-    parser.add_argument("--duration", type=float, metavar="S", default=F("analyses.sweep_duration_s"),
+    parser.add_argument("--duration", type=common.T.seconds, metavar="S", default=F("analyses.sweep_duration_s"),
                         help=h("analyses.sweep_duration_s"))
-    parser.add_argument("--f-low", type=float, metavar="HZ", default=F("analyses.sweep_f_low_hz"),
+    parser.add_argument("--f-low", type=common.T.float_in("Hz", 0.0), metavar="HZ", default=F("analyses.sweep_f_low_hz"),
                         help=h("analyses.sweep_f_low_hz"))
-    parser.add_argument("--f-high", type=float, metavar="HZ", default=F("analyses.sweep_f_high_hz"),
+    parser.add_argument("--f-high", type=common.T.hertz, metavar="HZ", default=F("analyses.sweep_f_high_hz"),
                         help=h("analyses.sweep_f_high_hz"))
 
 
