@@ -72,8 +72,9 @@ def make_report(bag, out_dir):
 
 
 def add_arguments(parser):
-    parser.add_argument('bag')
-    parser.add_argument('--out', required=True, help='directory for summary.json and PNGs')
+    from deltawing_contract import cli_types as T
+    parser.add_argument('bag', type=T.existing_path, help='bag directory (or one .mcap file)')
+    parser.add_argument('--out', required=True, type=T.output_dir, help='directory for summary.json and PNGs')
 
 
 def run(args) -> int:

@@ -4,6 +4,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from deltawing_contract import cli_types as T
+
 from ..bag.reader import BagError
 from . import compare
 
@@ -11,9 +13,9 @@ PRINTED_PEAKS = ('response_psd_peak_hz', 'resonance_frequency_hz', 'vibrometer_p
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('bag_a', help='run A: a rig bag directory (rosbag2/MCAP), the reference')
-    parser.add_argument('bag_b', help='run B: a rig bag directory, compared against A (differences are B - A)')
-    parser.add_argument('--out', required=True, help='directory for report.md, PNGs and metrics.json')
+    parser.add_argument('bag_a', type=T.existing_path, help='run A: a rig bag directory (rosbag2/MCAP), the reference')
+    parser.add_argument('bag_b', type=T.existing_path, help='run B: a rig bag directory, compared against A (differences are B - A)')
+    parser.add_argument('--out', required=True, type=T.output_dir, help='directory for report.md, PNGs and metrics.json')
     parser.add_argument('--labels', nargs=2, default=['A', 'B'], metavar=('A', 'B'),
                         help='names of the two runs in the plots and report (default: A B)')
 

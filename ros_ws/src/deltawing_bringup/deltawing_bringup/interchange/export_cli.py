@@ -1,6 +1,8 @@
 """`./rig export --uff BAG OUT.uff`: a bag's vibrometer records (and gust) as UFF datasets 164, 2411, 58."""
 import sys
 
+from deltawing_contract import cli_types as T
+
 
 def add_arguments(parser):
     parser.add_argument('--uff', nargs=2, required=True, metavar=('BAG', 'OUT_UFF'),
@@ -13,6 +15,12 @@ def run(args) -> int:
     from .rigdata import from_bag
     from .uff_io import export_uff
     bag, out = args.uff
+    try:   # nargs=2 takes one type= for both: the bag and the output file are checked here
+        T.existing_path(bag)
+        T.output_file()(out)
+    except T.OptionError as exc:
+        print(f'rig export: argument --uff: {exc}', file=sys.stderr)
+        return 2
     try:
         records, gust, contents = from_bag(bag)
         for p in contents.problems:

@@ -7,30 +7,36 @@ run. Column and unit mapping: interchange/mapping.py (defaults, YAML, then the c
 import os
 import sys
 
+from deltawing_contract import cli_types as T
+
 from .mapping import MappingError, build
 
 
 def add_arguments(parser):
     src = parser.add_mutually_exclusive_group(required=True)
-    src.add_argument('--csv', action='append', metavar='FILE', help='CSV file (repeat for a gust file)')
-    src.add_argument('--uff', metavar='FILE', help='UFF file: datasets 58 (+ 2411 or 15 geometry)')
-    parser.add_argument('-o', '--output', required=True, help='bag directory to create')
-    parser.add_argument('--mapping', metavar='YAML', help='column/unit mapping file (see docs/replay.md)')
+    src.add_argument('--csv', action='append', metavar='FILE', type=T.existing_file, help='CSV file (repeat for a gust file)')
+    src.add_argument('--uff', metavar='FILE', type=T.existing_file, help='UFF file: datasets 58 (+ 2411 or 15 geometry)')
+    parser.add_argument('-o', '--output', required=True, type=T.new_output_dir, help='bag directory to create')
+    parser.add_argument('--mapping', metavar='YAML', type=T.existing_file, help='column/unit mapping file (see docs/replay.md)')
     parser.add_argument('--column', action='append', default=[], metavar='KEY=NAME',
                         help='column of a quantity: time, velocity, reference, record, point, point_index, x, y, gust')
     parser.add_argument('--unit', action='append', default=[], metavar='KEY=UNIT',
                         help='unit of time (s, ms), velocity (m/s, mm/s, um/s, in/s), reference/gust (rad, deg), length (m, mm, in)')
-    parser.add_argument('--sample-rate', type=float, help='sample rate [Hz] when there is no time column')
-    parser.add_argument('--record-samples', type=int, help='split continuous data into records of N samples')
-    parser.add_argument('--airspeed', type=float, help='airspeed of the gust record [m/s]')
+    parser.add_argument('--sample-rate', type=T.hertz, help='sample rate [Hz] when there is no time column')
+    parser.add_argument('--record-samples', type=T.positive_int, help='split continuous data into records of N samples')
+    parser.add_argument('--airspeed', type=T.airspeed, help='airspeed of the gust record [m/s]')
 
 
 def run(args) -> int:
     from ..bag.reader import BagError
     from .rigdata import to_bag
-    try:
+    try:   # the mapping is the command line's (columns, units, rates): a refusal is exit 2
         m = build(args.mapping, args.column, args.unit, sample_rate_hz=args.sample_rate,
                   record_samples=args.record_samples, airspeed_mps=args.airspeed)
+    except MappingError as exc:
+        print(f'rig import: {exc}', file=sys.stderr)
+        return 2
+    try:
         if os.path.exists(args.output):
             raise MappingError(f'{args.output} exists already; not overwriting')
         records, gust, sources = [], None, []
