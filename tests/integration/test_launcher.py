@@ -42,24 +42,28 @@ def _scenario(tmp_path, text):
     return str(path)
 
 
-def test_failed_node_is_reported_others_keep_running(tmp_path, ros_env):
-    """A node that dies at start (an invalid parameter) is named with its log; the healthy one
-    runs to its end; the launcher exits 1."""
+def test_failed_node_ends_the_run_with_its_reason(tmp_path, ros_env):
+    """A node that dies at start (a module the contract has no table for, given a bad value it
+    refuses itself) ends the whole run within seconds: named with its one-line reason and its log,
+    the healthy node stopped, exit 1 (issue 14: a run that cannot finish does not wait)."""
     path = _scenario(tmp_path, """
         name: one-broken
         nodes:
           gust_generator:
-            parameters: {config_file: harmonic.yaml, duration_s: 2.0, window_samples: 0, pacing: live}
+            parameters: {config_file: harmonic.yaml, duration_s: 30.0, window_samples: 0, pacing: live}
           broken:
             module: gust_generator.node
             parameters: {pacing: warp}
         """)
+    t0 = time.monotonic()
     p = rig(['launch', path], ros_env)
     p.wait(timeout=120)
     out = p.stdout.read()
     assert p.returncode == 1, out
-    assert 'FAILED: broken exited with code' in out and "pacing must be 'batch' or 'live'" in out
-    assert 'every node finished its stream' in out
+    assert "FAILED: broken exited with code 2: gust_generator: cannot start: gust_generator.pacing: must be one of " \
+           "'batch', 'live', got 'warp'" in out, out
+    assert 'stopping: broken exited with code 2' in out and 'run failed: broken' in out
+    assert time.monotonic() - t0 < 25   # not the 30 s stream of the healthy node
 
 
 def test_sigterm_stops_everything_and_finalises_the_bag(tmp_path, ros_env):
@@ -118,7 +122,7 @@ def test_bad_scenario_names_key_and_line(tmp_path, ros_env):
 def test_diverged_plant_ends_the_run_with_its_reason(tmp_path, ros_env):
     """Reference: the plant's own divergence check (linear ROM at 44 m/s, above the 38.7 m/s flutter
     speed, grows without bound): the launcher ends the run naming the divergence instead of waiting
-    for a stream the back-pressured generator can never finish."""
+    for a stream the back-pressured generator can never finish, and exits 1 (not completed)."""
     path = _scenario(tmp_path, """
         name: diverges
         pacing: batch
@@ -132,7 +136,7 @@ def test_diverged_plant_ends_the_run_with_its_reason(tmp_path, ros_env):
     p.wait(timeout=120)
     out = p.stdout.read()
     assert 'stopping: delta_wing_sim diverged: |w/h| exceeded the divergence bound' in out, out
-    assert p.returncode == 0, out + p.stderr.read()
+    assert p.returncode == 1, out + p.stderr.read()   # the run did not complete its stream
 
 
 def test_timeline_action_without_its_node_is_skipped_and_the_stream_released(tmp_path, ros_env):

@@ -8,6 +8,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 from delta_wing_sim.plant import build_plant
 from gust_generator.sources.factory import build_source
@@ -147,10 +148,9 @@ def test_refused_airspeed_leaves_the_run_unchanged(tmp_path, ros_env):
     assert np.abs(q - ref.q).max() <= 1e-12 * np.abs(ref.q).max()
 
 
-def test_killed_plant_is_reported_others_keep_running(tmp_path, ros_env):
-    """Reference: the launcher's contract (issue 8): the plant SIGKILLed mid-run (live) is named
-    as FAILED with its exit code, the gust generator and the vibrometer keep running (their
-    processes alive seconds later), and the launcher exits 1 naming the plant."""
+def test_killed_plant_ends_the_live_run_within_10_s(tmp_path, ros_env):
+    """Reference: the launcher's contract (issue 14, must-show): the plant SIGKILLed mid-run (live)
+    ends the launcher within 10 s with exit 1 naming the plant, and no process of the graph is left."""
     path = tmp_path / 'scenario.yaml'
     path.write_text(textwrap.dedent("""
         name: plant-dies
@@ -183,18 +183,18 @@ def test_killed_plant_is_reported_others_keep_running(tmp_path, ros_env):
         pids = {ln.split('started ')[1].split(' ')[0]: int(ln.split('(pid ')[1].split(')')[0])
                 for ln in list(lines) if '] started ' in ln}
         time.sleep(1.0)
+        t_kill = time.monotonic()
         os.kill(pids['delta_wing_sim'], signal.SIGKILL)
-        wait_line(lambda ln: 'FAILED: delta_wing_sim exited with code' in ln, 20)
-        time.sleep(3.0)
-        for name in ('gust_generator', 'vibrometer'):
-            os.kill(pids[name], 0)   # raises if it is gone
-        assert p.poll() is None
-        p.send_signal(signal.SIGTERM)
-        p.wait(timeout=90)
+        p.wait(timeout=30)
+        t_end = time.monotonic() - t_kill
         reader.join(timeout=10)
     finally:
         if p.poll() is None:
             stop(p)
     out = ''.join(lines)
+    assert t_end <= 10.0, f'{t_end:.1f} s\n{out}'
     assert p.returncode == 1, out
-    assert 'the others keep running' in out and 'run failed: delta_wing_sim' in out
+    assert 'FAILED: delta_wing_sim exited with code -9' in out and 'run failed: delta_wing_sim' in out
+    for name in ('gust_generator', 'vibrometer'):
+        with pytest.raises(ProcessLookupError):
+            os.kill(pids[name], 0)

@@ -15,6 +15,13 @@ SPAN_M = 0.381
 LATTICE_BOXES = 15
 BOX_LENGTH_M = ROOT_CHORD_M / LATTICE_BOXES
 
+#: Scanning vibrometer: the largest scan a request may set (a 64 x 64 grid; the mode values at the
+#: points are computed in the node's executor, so this also bounds how long a request may block
+#: it) and the longest dwell (2**20 samples = 68 min at 256 Hz, 8 MB per record).
+MAX_SCAN_POINTS = 4096
+MAX_GRID_SIDE = 64
+MAX_DWELL_SAMPLES = 2 ** 20
+
 #: End of a stream: how long a source waits for its readers' acknowledgements before it says so.
 ACK_TIMEOUT_S = 30.0
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .limits import BOX_LENGTH_M, MAX_AIRSPEED_MPS
+from .limits import BOX_LENGTH_M, MAX_AIRSPEED_MPS, MAX_GRID_SIDE
 
 TYPES = ('float', 'int', 'bool', 'str', 'float[]', 'str[]')
 
@@ -146,8 +146,8 @@ NODES = {
         Param('config_file', 'str', '', "vibrometer.yaml in place of the shipped one ('' = shipped)"),
         Param('scan_mode', 'str', None, 'scan: single point near the tip or grid (vibrometer.yaml scan.mode)',
               choices=('single', 'grid')),
-        Param('grid_nx', 'int', None, 'grid columns over x/c (vibrometer.yaml scan.nx)', min=1, max=64),
-        Param('grid_ny', 'int', None, 'grid rows over y/L (vibrometer.yaml scan.ny)', min=1, max=64),
+        Param('grid_nx', 'int', None, 'grid columns over x/c (vibrometer.yaml scan.nx)', min=1, max=MAX_GRID_SIDE),
+        Param('grid_ny', 'int', None, 'grid rows over y/L (vibrometer.yaml scan.ny)', min=1, max=MAX_GRID_SIDE),
         Param('noise_std_mps', 'float', None, 'measurement noise (vibrometer.yaml instrument.noise_std_mps)', 'm/s',
               min=0.0, max=10.0),
         Param('seed', 'int', None, 'seed of noise and dropouts (vibrometer.yaml instrument.seed)', min=0,
@@ -172,6 +172,7 @@ NODES = {
         Param('spawn', 'bool', False, 'spawn the native viewer'),
         Param('grpc_port', 'int', 9876, 'gRPC port of the Rerun server', min=1, max=65535),
         Param('web_port', 'int', 9090, 'port of the web viewer', min=1, max=65535),
+        Param('bind', 'str', '127.0.0.1', 'address the dashboard servers bind (an explicit lab-network address)'),
         Param('mesh_fps', 'float', None, 'plate mesh frames per second (dashboard/logger.py)', 'Hz', min=0.0,
               max=1000.0, min_exclusive=True),
         Param('exaggeration', 'float', None, 'deflection exaggeration of the mesh', min=0.0, min_exclusive=True),

@@ -22,7 +22,7 @@ from delta_wing_msgs.msg import GustChunk, PlantProgress
 from delta_wing_msgs.srv import SetAirspeed, SetGust
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
-from deltawing_contract.limits import ACK_TIMEOUT_S
+from deltawing_contract.limits import ACK_TIMEOUT_S, airspeed_error
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import split
@@ -162,14 +162,13 @@ class GustGeneratorNode(Node):
 
     def _set_airspeed(self, U):
         """Re-time the stream to U / dx from its next chunk; (accepted, reason)."""
-        try:
-            U = float(U)
-        except (TypeError, ValueError):
-            return False, f'refused: airspeed must be a number, got {U!r}'
-        U_max = self.max_airspeed_mps
-        if not (0 < U <= U_max):   # also refuses NaN
-            ok, reason = False, f'refused: airspeed must be finite and in (0, {U_max:g}] m/s, got {U}'
+        problem = airspeed_error(U)   # the rig's one airspeed rule (the plant checks the same)
+        if not problem and float(U) > self.max_airspeed_mps:
+            problem = f'airspeed must be finite and in (0, {self.max_airspeed_mps:g}] m/s, got {float(U):g}'
+        if problem:
+            ok, reason = False, f'refused: {problem}'
         else:
+            U = float(U)
             ok, reason = self.stream.retime(U / self.box_length_m)
         if ok:
             self.airspeed = U

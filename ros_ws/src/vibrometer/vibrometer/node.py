@@ -133,8 +133,11 @@ class VibrometerNode(Node):
     def on_set_scan(self, request, response):
         scan = dict(self.config['scan'])
         try:
-            if request.dwell_samples == 0:
-                raise ValueError('dwell_samples must be positive')
+            problem = scan_mod.request_error(request.pattern, len(request.x_m), int(request.grid_nx),
+                                             int(request.grid_ny), int(request.dwell_samples),
+                                             self.spectrum.nperseg)
+            if problem:
+                raise ValueError(problem)
             start = self.instrument.next_sample_index if self.instrument else 0
             scan['start_time_s'] = start / self.settings.sample_rate_hz
             fs, dwell = self.settings.sample_rate_hz, int(request.dwell_samples)

@@ -18,6 +18,7 @@ from typing import Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from deltawing_contract.limits import MAX_DWELL_SAMPLES, MAX_GRID_SIDE, MAX_SCAN_POINTS
 from deltawing_contract.limits import ROOT_CHORD_M as CHORD_M, SPAN_M  # noqa: F401  (brief s.1)
 from deltawing_contract.status import RECORD_STATUS_NAMES as STATUS_NAMES, RecordStatus  # noqa: F401
 
@@ -64,6 +65,24 @@ def on_plate(x_m: float, y_m: float, chord_m: float = CHORD_M, span_m: float = S
     """True if (x, y) lies on the triangular planform (edges included)."""
     xf, yf = x_m / chord_m, y_m / span_m
     return -_EDGE_TOL <= yf <= xf + _EDGE_TOL and xf <= 1.0 + _EDGE_TOL
+
+
+def request_error(pattern: str, n_points: int, nx: int, ny: int, dwell_samples: int, min_dwell_samples: int) -> str:
+    """'' if a scan request can be honoured, else why not (one line). Checked before any work:
+    a request must neither crash the instrument (a dwell shorter than one spectrum segment) nor
+    block it (a huge grid) nor exhaust memory (a huge dwell). Limits: deltawing_contract.limits."""
+    if not min_dwell_samples <= dwell_samples <= MAX_DWELL_SAMPLES:
+        return (f'dwell_samples must be in [{min_dwell_samples}, {MAX_DWELL_SAMPLES}] (one spectrum segment to '
+                f'2**20 samples), got {dwell_samples}')
+    if pattern == 'grid':
+        if not (1 <= nx <= MAX_GRID_SIDE and 1 <= ny <= MAX_GRID_SIDE):
+            return f'a grid needs 1 <= grid_nx, grid_ny <= {MAX_GRID_SIDE}, got {nx} x {ny}'
+    elif pattern == 'points':
+        if not 1 <= n_points <= MAX_SCAN_POINTS:
+            return f'a scan needs 1 to {MAX_SCAN_POINTS} points, got {n_points}'
+    else:
+        return f"pattern must be 'grid' or 'points', not {pattern!r}"
+    return ''
 
 
 def points_from_xy(xy: Sequence[Sequence[float]], direction=NORMAL, chord_m: float = CHORD_M,

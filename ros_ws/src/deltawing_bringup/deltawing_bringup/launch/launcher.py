@@ -97,7 +97,7 @@ class Launcher:
         self.domain_fixed = domain_id is not None if domain_fixed is None else domain_fixed
         self.env = private_env(domain_id)
         self.env[LAUNCHER_PID_ENV] = str(os.getpid())
-        self.workdir = workdir or tempfile.mkdtemp(prefix=f'rig-launch-{scenario.name}-')
+        self.workdir = workdir   # made in start(): a refused launch leaves nothing behind
         self.nodes = []
         self.recorder = None
         self.failed = []
@@ -138,9 +138,10 @@ class Launcher:
             if self.recorder.poll() is not None or time.monotonic() > end:
                 raise RuntimeError(f'recorder did not start; see {log.name}')
             time.sleep(0.05)
-        say(f'recording to {self.record}')
+        say(f'recording to {self.record} (recorder pid {self.recorder.pid})')
 
     def start(self):
+        self.workdir = self.workdir or tempfile.mkdtemp(prefix=f'rig-launch-{self.scenario.name}-')
         say(f'scenario {self.scenario.name}: ROS_DOMAIN_ID={self.env["ROS_DOMAIN_ID"]}, '
             f'{"live" if self.live else "batch"} pacing, logs in {self.workdir}')
         if self.record:
@@ -300,14 +301,15 @@ def _apply_overrides(scenario, items):
     nodes = {n.name: n for n in scenario.nodes}
     shared = ('gust_generator', 'delta_wing_sim')
     explicit = {i.partition('=')[0] for i in items}
+    todo = [(item, item) for item in items]   # (what to set, the option the user gave)
     for item in items:
         key, _, value = item.partition('=')
         node, _, param = key.partition('.')
         if param == 'airspeed_mps' and node in shared:
             other = shared[1 - shared.index(node)]
             if other in nodes and f'{other}.airspeed_mps' not in explicit:
-                items = list(items) + [f'{other}.airspeed_mps={value}']
-    for item in items:
+                todo.append((f'{other}.airspeed_mps={value}', item))
+    for item, given in todo:
         key, sep, value = item.partition('=')
         node, dot, param = key.partition('.')
         if not (sep and dot and param):
@@ -317,9 +319,9 @@ def _apply_overrides(scenario, items):
                                 f'(nodes: {", ".join(nodes)})')
         try:
             nodes[node].parameters[param] = yaml.safe_load(value)
-            nodes[node].where[param] = f'--set {item}'
+            nodes[node].where[param] = f'--set {given}'
         except yaml.YAMLError as exc:
-            raise ScenarioError(f'--set {item!r}: value is not YAML: {exc}') from None
+            raise ScenarioError(f'--set {item!r}: value is not YAML: {getattr(exc, "problem", None) or exc}') from None
 
 
 def _add_dashboard(scenario, outputs):

@@ -70,6 +70,7 @@ class Supervisor:
         self.waiting_since = None
         self.failed = False          # the scenario ended without completing (a divergence)
         self.checked_graph_at = time.monotonic()
+        self.twice = []              # node names seen twice on the domain at the last graph check
 
     def _on_status(self, name, msg):
         old = self.status.get(name)
@@ -160,7 +161,8 @@ class Supervisor:
             self.checked_graph_at = now
             names = [n for n, _ in self.node.get_node_names_and_namespaces()]
             twice = sorted({n for n in names if names.count(n) > 1 and n in self.watched})
-            if twice:
+            seen_before, self.twice = self.twice, twice
+            if twice and twice == seen_before:   # twice in a row: not a node of ours starting or dying
                 return (f'another run shares ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID")}: two nodes named '
                         f'{", ".join(twice)}; the topics would mix, so this run stops')
         return ''

@@ -1,0 +1,153 @@
+"""A corpus of bad scenarios and launch command lines (issue 14): each is refused before anything
+starts, with exit 2 and one line naming the file and line (or the option) and the key.
+Reference: the contract's parameter tables (deltawing_contract/parameters.py) and the config
+files' own loaders; 'nothing started' is checked by making any process start fail the test."""
+import argparse
+import subprocess
+import textwrap
+
+import pytest
+
+from deltawing_bringup.launch import launcher
+
+BASE = {
+    'gust_generator': "{config_file: harmonic.yaml, airspeed_mps: 20.0, duration_s: 2.0}",
+    'delta_wing_sim': "{airspeed_mps: 20.0}",
+    'vibrometer': "{scan_mode: single}",
+}
+
+
+def _scenario(tmp_path, **nodes):
+    params = dict(BASE, **nodes)
+    body = '\n'.join(f'  {n}:\n    parameters: {p}' for n, p in params.items() if p is not None)
+    path = tmp_path / 'bad.yaml'
+    path.write_text(f'name: bad\nnodes:\n{body}\n')
+    return path
+
+
+# (node, its parameters, what the one line must say); the line is the node's parameters line
+BAD_PARAMETERS = [
+    ('delta_wing_sim', "{airspeed_mps: -20.0}", 'airspeed_mps: must be in (0, 60] [m/s], got -20'),
+    ('delta_wing_sim', "{airspeed_mps: fast}", "airspeed_mps: must be a number [m/s], got 'fast'"),
+    ('delta_wing_sim', "{airspeed_mps: 1000}", 'airspeed_mps: must be in (0, 60]'),
+    ('delta_wing_sim', "{airspeed_mps: .nan}", 'airspeed_mps: must be finite'),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, form: fluid}", "form: must be one of 'rom', 'full'"),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, nonlinear: maybe}", 'nonlinear: must be true or false'),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, inplane_option: none}", "inplane_option: must be one of"),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, initial_w_over_h: 5.0}", 'initial_w_over_h: must be in [-1, 1]'),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, stall_timeout_s: -1}", 'stall_timeout_s: must be in [0, inf)'),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, airspeed: 20}", 'airspeed: unknown parameter'),
+    ('delta_wing_sim', "{airspeed_mps: 20.0, config_file: /no/such/plant.yaml}", 'no such plant config file'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, chunk_size: 0}", 'chunk_size: must be in [1'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, chunk_size: 2.5}",
+     'chunk_size: must be a whole number'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, pacing: warp}", "pacing: must be one of"),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, window_samples: -5}", 'window_samples'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, duration_s: -2}", 'duration_s'),
+    ('gust_generator', "{config_file: nothing.yaml, airspeed_mps: 20.0}", 'no such gust config file'),
+    ('gust_generator', "{config_yaml: '{mode: tornado}', airspeed_mps: 20.0}", 'config_yaml: gust config'),
+    ('gust_generator', "{config_yaml: '[1, 2]', airspeed_mps: 20.0}", 'a gust config must be a YAML mapping'),
+    ('gust_generator', "{config_yaml: '{mode: harmonic, frequency_hz: -3}', airspeed_mps: 20.0}", 'config_yaml'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 59.0}",
+     'the gust generator runs at 59 m/s but the plant at 20 m/s'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, box_length_m: 0}", 'box_length_m'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, hold_at_s: [-1.0]}", 'hold_at_s'),
+    ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, hold_at_s: 3}", 'hold_at_s: must be a list'),
+    ('vibrometer', "{scan_mode: spiral}", "scan_mode: must be one of 'single', 'grid'"),
+    ('vibrometer', "{scan_mode: grid, grid_nx: 1000}", 'grid_nx: must be in [1, 64]'),
+    ('vibrometer', "{noise_std_mps: -1.0}", 'noise_std_mps: must be in [0, 10]'),
+    ('vibrometer', "{seed: -3}", 'seed: must be in [0'),
+    ('vibrometer', "{config_file: /no/such/vibrometer.yaml}", 'no such vibrometer config file'),
+    ('vibrometer', "{scan_mode: single, dwell: 600}", 'dwell: unknown parameter'),
+    ('delta_wing_sim', "[airspeed_mps, 20]", 'parameters of'),
+]
+
+
+def _refused(argv, capsys, monkeypatch):
+    """Run `rig launch ARGV` in this process; (exit code, stderr lines). Starting a process fails."""
+    def no_process(*a, **k):
+        raise AssertionError(f'a process was started: {a[0] if a else k}')
+    monkeypatch.setattr(subprocess, 'Popen', no_process)
+    parser = argparse.ArgumentParser()
+    launcher.add_arguments(parser)
+    code = launcher.run(parser.parse_args(argv))
+    err = capsys.readouterr().err
+    return code, [ln for ln in err.splitlines() if ln.strip()]
+
+
+@pytest.mark.parametrize('node, params, words', BAD_PARAMETERS, ids=[f'{n}-{w[:30]}' for n, _, w in BAD_PARAMETERS])
+def test_bad_node_parameters_are_refused_before_anything_starts(node, params, words, tmp_path, capsys, monkeypatch):
+    path = _scenario(tmp_path, **{node: params})
+    line = next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if ln.strip() == f'{node}:')
+    code, err = _refused([str(path)], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith(f'rig launch: {path}:') and words in err[0], err
+    if 'parameters of' not in words:
+        # the line of the node (the parameters are on the next line, in flow style)
+        assert int(err[0].split(f'{path}:')[1].split(':')[0]) in (line, line + 1), err
+
+
+BAD_FILES = [
+    ('not: [valid', 'not valid YAML'),
+    ('', 'empty scenario file'),
+    ('name: x\n', "missing required key 'nodes'"),
+    ('name: x\nnodes: {}\n', 'nodes must name at least one node'),
+    ('name: x\nnodes:\n  warp_drive: {}\n', "unknown node 'warp_drive'"),
+    ('name: x\npacing: warp\nnodes:\n  vibrometer: {}\n', "pacing must be 'batch' or 'live'"),
+    ('name: x\ncolour: red\nnodes:\n  vibrometer: {}\n', "unknown key 'colour'"),
+    ('name: x\nnodes:\n  gust_generator: {}\ntimeline:\n  - {at_s: 1.0, action: set_airspeed, airspeed_mps: 500}\n',
+     'timeline set_airspeed: airspeed must be finite and in (0, 60] m/s, got 500'),
+    ('name: x\nnodes:\n  gust_generator: {}\ntimeline:\n  - {at_s: -1.0, action: stop}\n', 'at_s must be >= 0'),
+    ('name: x\nnodes:\n  gust_generator: {}\ntimeline:\n  - {at_s: 1.0, action: explode}\n', "unknown action 'explode'"),
+    ('name: x\nnodes:\n  replay: {}\n', 'the bag to replay is not given'),
+    ('name: x\nnodes:\n  replay:\n    parameters: {bag: /no/such/bag}\n', 'no such bag /no/such/bag'),
+]
+
+
+@pytest.mark.parametrize('text, words', BAD_FILES, ids=[w[:30] for _, w in BAD_FILES])
+def test_bad_scenario_files_are_refused(text, words, tmp_path, capsys, monkeypatch):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(textwrap.dedent(text))
+    code, err = _refused([str(path)], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1 and words in err[0] and f'{path}' in err[0], err
+
+
+BAD_OPTIONS = [
+    (['--set', 'delta_wing_sim.airspeed_mps=-3'], '--set delta_wing_sim.airspeed_mps=-3: nodes.'),
+    (['--set', 'delta_wing_sim.airspeed_mpz=30'], 'airspeed_mpz: unknown parameter'),
+    (['--set', 'plant.airspeed_mps=30'], "no node 'plant'"),
+    (['--set', 'airspeed_mps'], 'expected NODE.PARAM=VALUE'),
+    (['--set', 'vibrometer.seed=[unclosed'], 'value is not YAML'),
+    (['--domain-id', '500'], '--domain-id 500: a ROS domain id must be in 0..101'),
+    (['--domain-id', 'abc'], '--domain-id abc: a ROS domain id is a whole number'),
+    (['--dashboard', 'holo'], "--dashboard 'holo': expected serve, spawn or a FILE.rrd"),
+    (['--record', '/proc/no/such/dir/bag'], '--record /proc/no/such/dir/bag: no directory'),
+]
+
+
+@pytest.mark.parametrize('extra, words', BAD_OPTIONS, ids=[w[:30] for _, w in BAD_OPTIONS])
+def test_bad_launch_options_are_refused(extra, words, tmp_path, capsys, monkeypatch):
+    path = _scenario(tmp_path)
+    code, err = _refused([str(path), *extra], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1 and words in err[0], err
+
+
+def test_record_onto_an_existing_bag_is_refused(tmp_path, capsys, monkeypatch):
+    (tmp_path / 'bag').mkdir()
+    code, err = _refused([str(_scenario(tmp_path)), '--record', str(tmp_path / 'bag')], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1 and 'already exists' in err[0], err
+
+
+def test_environment_domain_id_is_validated(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv('ROS_DOMAIN_ID', '4000')
+    code, err = _refused([str(_scenario(tmp_path))], capsys, monkeypatch)
+    assert code == 2 and err == ['rig launch: ROS_DOMAIN_ID 4000: a ROS domain id must be in 0..101 (the ids whose '
+                                 'DDS ports are valid on Linux), got 4000'], err
+
+
+def test_a_good_scenario_passes_validation(tmp_path):
+    """The same base scenario with nothing wrong validates (so the refusals above are the edits)."""
+    from deltawing_bringup.launch.scenario import load
+    from deltawing_bringup.launch.validate import validate
+    checked = validate(load(_scenario(tmp_path)))
+    assert checked['delta_wing_sim']['airspeed_mps'] == 20.0 and checked['vibrometer']['scan_mode'] == 'single'
