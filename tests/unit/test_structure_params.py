@@ -60,7 +60,7 @@ def test_loader_rejects_unknown_keys_and_bad_options(tmp_path):
     ("poisson: 0.45\ndensity_kg_m3: heavy\n", r":2: density_kg_m3: must be a number, got str"),
     ("n_modes: 2.5\n", r":1: n_modes: must be an integer, got float 2.5"),
     ("thickness_m: -0.002\n", r":1: thickness_m: must be > 0 m, got -0.002"),
-    ("inplane_option: full\n", r":1: inplane_option: must be one of 'modes', 'exact'"),
+    ("inplane_option: exact\n", r":1: inplane_option: unknown key"),   # plant.yaml's (one source of truth)
     ("clamp_start_frac: 0.5\nclamp_end_frac: 0.4\n", r":2: clamp_end_frac: must be > clamp_start_frac"),
 ])
 def test_loader_names_file_line_and_key(tmp_path, text, where):

@@ -18,7 +18,6 @@ clamp_refinement_levels: 6     # our choice (docs/structure.md): graded mesh at 
 clamp_refinement_radius_frac: 0.15  # our choice: first refinement radius 0.15 c, halved per level
 quadrature_order: 16           # our choice: exact for the degree-16 membrane-energy integrand (quintic w)
 inplane_element_order: 2       # brief s.2 (prototype: P2 plane stress); converged, docs/structure.md
-inplane_option: modes          # brief s.2: 'modes' as the paper; 'exact' = full in-plane condensation
 m_xy: 10                       # brief s.2 / paper: first 10 in-plane natural modes
 inplane_basis: vector          # brief s.2: u, v in the first m_xy in-plane natural modes, each mode a (u, v) field with one
                                # coefficient; reproduces the brief's checked ~0.8. 'split' (independent a_i, b_j) is softer

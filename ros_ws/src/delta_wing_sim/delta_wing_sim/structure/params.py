@@ -65,6 +65,12 @@ class StructureParams:
         return hashlib.sha256(payload.encode()).hexdigest()[:20]
 
 
+#: Fields that choose which variant of the model is built, set by the caller and not in structure.yaml:
+#: the in-plane model is a choice of the run (plant.yaml plant.inplane_option, one source of truth;
+#: `rig modes` reports both variants).
+BUILD_ONLY = frozenset({'inplane_option'})
+
+
 def default_config_path() -> Path:
     """``config/structure.yaml`` of the package source tree (or $DELTAWING_STRUCTURE_CONFIG)."""
     env = os.environ.get("DELTAWING_STRUCTURE_CONFIG")
@@ -102,13 +108,12 @@ def _schema():
         'clamp_refinement_radius_frac': Float(d.clamp_refinement_radius_frac, **pos),
         'quadrature_order': Int(d.quadrature_order, min=1),
         'inplane_element_order': Int(d.inplane_element_order, min=1),
-        'inplane_option': Choice(('modes', 'exact'), d.inplane_option),
         'm_xy': Int(d.m_xy, min=1),
         'inplane_basis': Choice(('vector', 'split'), d.inplane_basis),
         'measurement_x_frac': Float(d.measurement_x_frac, **frac),
         'measurement_y_frac': Float(d.measurement_y_frac, **frac),
     }
-    missing = {f.name for f in dataclasses.fields(StructureParams)} ^ set(fields)
+    missing = ({f.name for f in dataclasses.fields(StructureParams)} - BUILD_ONLY) ^ set(fields)
     assert not missing, f'structure.yaml schema and StructureParams differ: {sorted(missing)}'
 
     def clamp_order(v):
