@@ -47,3 +47,17 @@ def test_scenario_loads_and_names_existing_files(path):
             assert os.path.isfile(p['config_file']), (name, p['config_file'])
     if '44ms' in os.path.basename(path) and 'delta_wing_sim' in params:
         assert params['delta_wing_sim'].get('initial_w_over_h', 0) > 0   # LCO start disturbance
+
+
+@pytest.mark.parametrize('path', SCENARIOS, ids=os.path.basename)
+def test_scenario_passes_the_launchers_whole_validation(path, tmp_path):
+    """Reference: launch/validate.py, what the launcher checks before it starts anything (every
+    parameter against the contract's tables, config files loaded by the nodes' own code). The
+    plant-less profile needs a bag: one (empty directory) is given as a user would with --set."""
+    from deltawing_bringup.launch.validate import validate
+    sc = load(path)
+    for n in sc.nodes:
+        if n.name == 'replay':
+            n.parameters['bag'] = str(tmp_path)
+    checked = validate(sc)
+    assert set(checked) == {n.name for n in sc.nodes}
