@@ -7,10 +7,11 @@ setup:
 
 # The tunnel experiment at 20 m/s (RSC sweep, 10 periods in 34 s, vibrometer near the tip) in
 # batch mode, recorded to out/demo/bag, then the summary and PNGs of ./rig report.
+# The ROS domain: `make demo DOMAIN_ID=N`, else $$ROS_DOMAIN_ID, else a free private one.
 DEMO_SCENARIO := ros_ws/src/deltawing_bringup/scenarios/tunnel_20ms_rsc_sweep.yaml
 demo: setup
 	@rm -rf out/demo && mkdir -p out/demo
-	@./rig launch $(DEMO_SCENARIO) --record out/demo/bag --log-dir out/demo/logs
+	@./rig launch $(DEMO_SCENARIO) --record out/demo/bag --log-dir out/demo/logs $(if $(DOMAIN_ID),--domain-id $(DOMAIN_ID))
 	@./rig bag info out/demo/bag
 	@./rig report out/demo/bag --out out/demo
 
