@@ -4,7 +4,7 @@ import sys
 
 from .bag.info import print_summary
 from .bag.reader import BagError
-from .bag.repair import repair
+from .bag.repair import format_result, repair
 
 
 def add_arguments(parser):
@@ -12,18 +12,22 @@ def add_arguments(parser):
     info = sub.add_parser('info', help='topics, types, counts, duration, QoS, sequence gaps')
     info.add_argument('bag')
     info.add_argument('--json', action='store_true')
-    rep = sub.add_parser('repair', help='rebuild summary, indexes and metadata.yaml after a crash')
+    info.epilog = ('exit 0 only for a whole bag; 1 when it is incomplete or damaged (torn file, bad CRC, '
+                   'metadata.yaml missing, unreadable or inconsistent, a listed file missing), one line '
+                   'per problem on stderr')
+    rep = sub.add_parser('repair', help='keep every chunk that validates, skip the damaged ones, rebuild '
+                                        'summary, indexes and metadata.yaml; every hole recorded as a gap')
     rep.add_argument('bag')
+    rep.add_argument('--json', action='store_true', help='the result as JSON')
 
 
 def run(args) -> int:
     try:
         if args.action == 'info':
-            print_summary(args.bag, as_json=args.json)
-        else:
-            result = repair(args.bag)
-            print(json.dumps(result, indent=2))
-    except BagError as exc:
+            return 0 if print_summary(args.bag, as_json=args.json)['complete'] else 1
+        result = repair(args.bag)
+        print(json.dumps(result, indent=2) if args.json else format_result(args.bag, result))
+    except (BagError, OSError) as exc:
         print(f'rig bag {args.action}: {exc}', file=sys.stderr)
         return 1
     return 0

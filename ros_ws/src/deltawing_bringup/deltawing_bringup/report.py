@@ -6,7 +6,9 @@ vibrometer records (/vibrometer/records). Writes summary.json and PNGs: gust PSD
 averaged over the sweep periods (rig brief: sweep records, PSD averaged over the 10 periods), rms
 of the response versus the gust's instantaneous frequency (averaged over all periods; its maximum
 is the resonance), and the vibration shape (rms velocity per scan point) when more than one point
-was scanned.
+was scanned. A damaged bag (torn, damaged chunks, metadata.yaml missing or inconsistent, a split
+file missing, holes recorded by `bag repair`: bag.reader.bag_damage) is analysed as far as it goes,
+with one `warning: ...` line per damage problem and the list under "damage" in summary.json.
 """
 import json
 import os
@@ -20,8 +22,11 @@ def make_report(bag, out_dir):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     os.makedirs(out_dir, exist_ok=True)
+    from .bag.reader import bag_damage
     run = read_run(bag)
-    summary = {'bag': str(bag), 'missing_topics': run['missing_topics']}
+    summary = {'bag': str(bag), 'missing_topics': run['missing_topics'], 'damage': bag_damage(bag),
+               'complete': True}
+    summary['complete'] = not summary['damage']
     if 'gust_rad' not in run or 'w_over_h' not in run:
         summary['error'] = 'the bag lacks /gust or /wing_state: nothing to analyse'
         return summary
@@ -30,7 +35,8 @@ def make_report(bag, out_dir):
     summary.update({k: a[k] for k in ('duration_s', 'sample_rate_hz', 'sweep', 'gust_rms_deg',
                                       'response_rms_w_over_h', 'response_peak_w_over_h',
                                       'resonance_frequency_hz', 'resonance_rms_w_over_h',
-                                      'response_psd_peak_hz', 'vibrometer_records')})
+                                      'response_psd_peak_hz')})
+    summary['vibrometer_records'] = a.get('vibrometer_records', 0)   # absent: a bag without the topic
     if run['records']:
         summary['vibrometer_record_rms_mps'] = a['vibrometer_record_rms_mps']
     if run['problems']:
@@ -84,6 +90,8 @@ def run(args) -> int:
     except (BagError, FileNotFoundError) as exc:
         print(f'rig report: {exc}', file=sys.stderr)
         return 1
+    for d in s.get('damage', []):
+        print(f'rig report: warning: damaged bag: {d}', file=sys.stderr)
     if 'error' in s:
         print(f'rig report: {s["error"]}', file=sys.stderr)
         return 1
@@ -94,5 +102,8 @@ def run(args) -> int:
           f'peak {s["response_peak_w_over_h"]:.4f}; {s["vibrometer_records"]} vibrometer records')
     print(f'resonance (max rms w/h vs instantaneous gust frequency): {s["resonance_frequency_hz"]:.1f} Hz; '
           f'response PSD peak {s["response_psd_peak_hz"]:.2f} Hz')
+    if s['damage']:
+        print(f'the bag is damaged ({len(s["damage"])} problems, listed under "damage" in summary.json): '
+              f'the numbers cover what could be read')
     print(f'plots and summary.json in {args.out}')
     return 0

@@ -1,7 +1,9 @@
 """A bag's messages in log-time order, raw or decoded, for replay, compare, export (no ROS).
 
-Built on reader.scan (tolerates a torn last chunk: what came before is kept, and the damage is
-named in `problems`). Decoding uses rosbags' CDR deserializer with the types registered from the
+Built on reader.scan (every chunk that validates is kept, damaged ones skipped) and
+reader.bag_damage: every damage kind (torn or damaged files with each lost chunk, metadata.yaml
+missing, unreadable or inconsistent, listed files missing, holes recorded by `bag repair`) is
+named in `damage` and, first, in `problems`. Decoding uses rosbags' CDR deserializer with the types registered from the
 bag's own `ros2msg` schemas, so bags written by other tools (or other versions of our messages)
 decode without our workspace. Raises BagError when nothing usable is there (not MCAP, no files,
 no messages), with a message naming the file.
@@ -13,7 +15,7 @@ from dataclasses import dataclass, field
 import yaml
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from .reader import BagError, scan
+from .reader import BagError, bag_damage, scan
 
 
 @dataclass
@@ -41,6 +43,7 @@ class BagContents:
     problems: list                # human-readable damage reports ('' when whole)
     custom_data: dict
     schemas: dict                 # msgtype -> ros2msg text
+    damage: list = field(default_factory=list)   # one line per damage problem (also in problems)
 
     @property
     def start_ns(self):
@@ -81,12 +84,10 @@ def load(bag_path, topics=None, require_messages=True) -> BagContents:
     """Every message of the bag (only `topics` if given) with topic metadata and damage reports."""
     scans = scan(bag_path)
     wanted = None if not topics else set(topics)
-    infos, schemas, messages, problems, custom = {}, {}, [], [], {}
+    infos, schemas, messages, custom = {}, {}, [], {}
+    damage = bag_damage(bag_path, scans)
+    problems = list(damage)
     for fs in scans:
-        if not fs.complete:
-            problems.append(f'{fs.path}: incomplete ({fs.problem or "no footer: the writer did not finish"}); '
-                            f'using the {len(fs.messages)} messages before the damage '
-                            f'(`rig bag repair` makes it whole)')
         custom.update(fs.metadata.get('deltawing_rig', {}))
         for ch in fs.channels.values():
             if wanted is not None and ch.topic not in wanted:
@@ -115,7 +116,7 @@ def load(bag_path, topics=None, require_messages=True) -> BagContents:
         what = f' on {", ".join(sorted(wanted))}' if wanted else ''
         detail = f' ({"; ".join(problems)})' if problems else ''
         raise BagError(f'{bag_path}: no messages{what}{detail}')
-    return BagContents(str(bag_path), infos, messages, problems, custom, schemas)
+    return BagContents(str(bag_path), infos, messages, problems, custom, schemas, damage)
 
 
 def sequence_gaps(seqs):

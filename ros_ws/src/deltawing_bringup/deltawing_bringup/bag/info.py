@@ -1,14 +1,18 @@
-"""`./rig bag info BAG`: topics, types, counts, duration, QoS and sequence-number gaps.
+"""`./rig bag info BAG`: topics, types, counts, duration, QoS, sequence-number gaps and damage.
 
 Gaps are found from the messages' own `sequence` field (every rig stream carries one), decoded
-with mcap-ros2-support's decoder from the schema stored in the bag.
+with mcap-ros2-support's decoder from the schema stored in the bag. Damage (reader.bag_damage:
+torn or damaged files, metadata.yaml missing, unreadable or inconsistent, listed files missing,
+holes recorded by an earlier repair) is listed under 'damage', one line per problem; the bag is
+'complete' only without any.
 """
 import json
+import sys
 
 import yaml
 from mcap_ros2.decoder import DecoderFactory
 
-from .reader import scan
+from .reader import bag_damage, scan
 
 
 def _sequence_gaps(seqs):
@@ -22,21 +26,37 @@ def bag_summary(bag_path) -> dict:
     decoders = DecoderFactory()
     topics = {}
     t_min, t_max, total = None, None, 0
+    undecodable = {}
     for fs in scans:
         for msg in fs.messages:
-            ch = fs.channels[msg.channel_id]
-            schema = fs.schemas[ch.schema_id]
-            entry = topics.setdefault(ch.topic, {
-                'type': schema.name, 'count': 0,
-                'offered_qos_profiles': yaml.safe_load(ch.metadata.get('offered_qos_profiles') or '[]'),
-                'topic_type_hash': ch.metadata.get('topic_type_hash', ''), 'sequences': [],
-                '_decode': decoders.decoder_for('cdr', schema)})
+            ch = fs.channels.get(msg.channel_id)
+            schema = fs.schemas.get(ch.schema_id) if ch is not None else None
+            if schema is None:
+                continue             # named by bag_damage (channel record lost) or below
+            if ch.topic not in topics:
+                try:
+                    qos = yaml.safe_load(ch.metadata.get('offered_qos_profiles') or '[]')
+                except yaml.YAMLError:
+                    qos = []
+                try:
+                    decode = decoders.decoder_for('cdr', schema)
+                except Exception:  # noqa: BLE001 (a schema text mcap_ros2 cannot parse)
+                    decode = None
+                topics[ch.topic] = {'type': schema.name, 'count': 0,
+                                    'offered_qos_profiles': qos if isinstance(qos, list) else [],
+                                    'topic_type_hash': ch.metadata.get('topic_type_hash', ''), 'sequences': [],
+                                    '_decode': decode}
+            entry = topics[ch.topic]
             entry['count'] += 1
             total += 1
             t_min = msg.log_time if t_min is None else min(t_min, msg.log_time)
             t_max = msg.log_time if t_max is None else max(t_max, msg.log_time)
             if entry['_decode'] is not None:
-                decoded = entry['_decode'](msg.data)
+                try:
+                    decoded = entry['_decode'](msg.data)
+                except Exception:  # noqa: BLE001 (a message whose bytes do not fit its schema)
+                    undecodable[ch.topic] = undecodable.get(ch.topic, 0) + 1
+                    continue
                 seq = getattr(decoded, 'sequence', None)
                 if isinstance(seq, int):
                     entry['sequences'].append(seq)
@@ -52,20 +72,26 @@ def bag_summary(bag_path) -> dict:
     custom = {}
     for fs in scans:
         custom.update(fs.metadata.get('deltawing_rig', {}))
-    return {'bag': str(bag_path), 'files': [{'path': fs.path, 'complete': fs.complete,
-                                             'messages': len(fs.messages), 'problem': fs.problem}
-                                            for fs in scans],
+    damage = bag_damage(bag_path, scans)
+    damage += [f'{t}: {k} messages do not decode with their schema' for t, k in sorted(undecodable.items())]
+    return {'bag': str(bag_path), 'complete': not damage, 'damage': damage,
+            'files': [{'path': fs.path, 'complete': fs.complete, 'footer': fs.footer, 'messages': len(fs.messages),
+                       'chunks': len(fs.chunks), 'damaged_chunks': sum(not c.ok for c in fs.chunks),
+                       'problem': fs.problem, 'gaps': [g.as_dict() for g in fs.gaps]}
+                      for fs in scans],
             'message_count': total,
             'duration_s': 0.0 if t_min is None else (t_max - t_min) * 1e-9,
             'start_time_ns': t_min, 'topics': out_topics, 'custom_data': custom}
 
 
 def format_summary(s: dict) -> str:
-    lines = [f"bag:       {s['bag']}", f"files:     {len(s['files'])}",
+    lines = [f"bag:       {s['bag']}" + ('' if s['complete'] else f"  (DAMAGED: {len(s['damage'])} problems)"),
+             f"files:     {len(s['files'])}",
              f"messages:  {s['message_count']}", f"duration:  {s['duration_s']:.3f} s"]
     for f in s['files']:
-        state = 'complete' if f['complete'] else f"INCOMPLETE ({f['problem'] or 'no footer'})"
-        lines.append(f"  {f['path']}: {f['messages']} messages, {state}")
+        state = 'complete' if f['complete'] else 'DAMAGED' if f['footer'] else 'INCOMPLETE (no footer)'
+        dmg = f", {f['damaged_chunks']} of {f['chunks']} chunks damaged" if f['damaged_chunks'] else ''
+        lines.append(f"  {f['path']}: {f['messages']} messages, {state}{dmg}")
     if s['custom_data']:
         lines.append('custom data:')
         lines += [f'  {k}: {v}' for k, v in s['custom_data'].items()]
@@ -76,10 +102,16 @@ def format_summary(s: dict) -> str:
         gaps = t['sequence_gaps']
         g = 'no sequence gaps' if not gaps else f'{len(gaps)} sequence gaps: {gaps[:5]}'
         lines.append(f"  {name}  [{t['type']}]  {t['count']} msgs  qos {q}  {g}")
+    if s['damage']:
+        lines.append('damage:')
+        lines += [f'  {d}' for d in s['damage']]
     return '\n'.join(lines)
 
 
 def print_summary(bag_path, as_json=False):
+    """Print the summary (stdout) and one line per damage problem (stderr); returns the dict."""
     s = bag_summary(bag_path)
     print(json.dumps(s, indent=2) if as_json else format_summary(s))
+    for d in s['damage']:
+        print(f'rig bag info: damaged: {d}', file=sys.stderr)
     return s

@@ -23,8 +23,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _print_summary(m, out_dir) -> None:
     d = m['differences']
     for side in ('a', 'b'):
+        damage = m.get('damage', {}).get(side, [])
+        for p in damage:
+            print(f'rig compare: warning: {side.upper()} is damaged: {p}', file=sys.stderr)
         for p in m['problems'][side]:
-            print(f'rig compare: warning ({side.upper()}): {p}', file=sys.stderr)
+            if p not in damage:
+                print(f'rig compare: warning ({side.upper()}): {p}', file=sys.stderr)
         if m['missing_topics'][side]:
             print(f'{side.upper()} lacks {", ".join(m["missing_topics"][side])}')
     for key in PRINTED_PEAKS:
