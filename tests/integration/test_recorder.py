@@ -121,15 +121,16 @@ def test_kill_9_then_repair(tmp_path, ros_env):
 
     info = subprocess.run([sys.executable, '-m', 'deltawing_bringup.cli', 'bag', 'info', bag, '--json'],
                           env=ros_env, capture_output=True, text=True, timeout=120)
-    assert info.returncode == 0, info.stderr
+    assert info.returncode == 1 and 'incomplete' in info.stderr, info.stderr   # a killed bag is not whole
     before = yaml.safe_load(info.stdout)
     n = before['message_count']
-    assert n > 50 and not before['files'][0]['complete']
+    assert n > 50 and not before['files'][0]['complete'] and not before['complete']
     assert before['topics']['/test/WingStateChunk']['sequence_gaps'] == []
 
     rep = subprocess.run([sys.executable, '-m', 'deltawing_bringup.cli', 'bag', 'repair', bag],
                          env=ros_env, capture_output=True, text=True, timeout=120)
     assert rep.returncode == 0, rep.stderr
+    assert 'NOT complete' in rep.stdout and 'Traceback' not in rep.stderr   # the cut is recorded as a gap
     with AnyReader([Path(bag)]) as reader:
         seqs = [reader.deserialize(raw, c.msgtype).sequence for c, _, raw in reader.messages()]
     assert seqs == list(range(n))
