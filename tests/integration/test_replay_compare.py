@@ -291,7 +291,7 @@ def test_bad_bags_give_every_command_a_clear_error(source_bag, tmp_path, capsys,
         assert code != 0 and what in err and 'Traceback' not in err, (argv, err)
     p = rig(['launch', os.path.join(SCENARIOS, 'plantless_replay.yaml'), '--set', f'replay.bag={garbage}'], ros_env)
     o, e = p.communicate(timeout=120)
-    assert p.returncode == 1 and 'not an MCAP file' in o and 'the replay exited' in o and 'Traceback' not in o + e, o + e
+    assert p.returncode == 1 and 'not an MCAP file' in o and 'FAILED: replay exited with code' in o and 'Traceback' not in o + e, o + e
     half = str(tmp_path / 'cut_half')
     assert cli.main(['compare', source_bag, half, '--out', str(out)]) == 0
     err = capsys.readouterr().err
