@@ -66,6 +66,7 @@ def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_opti
         bar.close()
     dash.finish()
     dash.urls = opened.urls
+    dash.notes = opened.notes
     return dash
 
 
@@ -84,16 +85,22 @@ class _progress:
 
 
 def add_arguments(parser):
-    parser.add_argument('bag', help='rosbag2 bag directory (or one .mcap file)')
-    parser.add_argument('out', nargs='?', help='the .rrd file to write')
-    parser.add_argument('--serve', action='store_true', help='also serve it: gRPC + web viewer on localhost')
+    from deltawing_contract import cli_types as T
+    parser.add_argument('bag', type=T.existing_path, help='rosbag2 bag directory (or one .mcap file)')
+    parser.add_argument('out', nargs='?', type=T.output_file('.rrd'), help='the .rrd file to write')
+    parser.add_argument('--serve', action='store_true', help='also serve it: gRPC + web viewer on --bind')
     parser.add_argument('--spawn', action='store_true', help='also show it in the native viewer')
-    parser.add_argument('--grpc-port', type=int, default=9876)
-    parser.add_argument('--web-port', type=int, default=9090)
-    parser.add_argument('--until', type=float, metavar='SECONDS', help='only up to this simulation time '
-                        '(the view then ends there: a snapshot of that moment)')
-    parser.add_argument('--mesh-fps', type=float, default=MESH_FPS, help='plate frames per second of simulation time')
-    parser.add_argument('--exaggeration', type=float, default=EXAGGERATION, help='deflection scale of the plate mesh')
+    parser.add_argument('--grpc-port', type=T.port, default=9876, help='gRPC port (a free one if taken)')
+    parser.add_argument('--web-port', type=T.port, default=9090, help='web viewer port (a free one if taken)')
+    parser.add_argument('--bind', type=T.bind_address, default='127.0.0.1', metavar='ADDR',
+                        help='address the servers listen on: an explicit lab-network address (or 0.0.0.0) '
+                             'to be reachable from other machines')
+    parser.add_argument('--until', type=T.float_in('s', 0.0), metavar='SECONDS', help='only up to this simulation '
+                        'time (the view then ends there: a snapshot of that moment)')
+    parser.add_argument('--mesh-fps', type=T.positive_float, default=MESH_FPS,
+                        help='plate frames per second of simulation time')
+    parser.add_argument('--exaggeration', type=T.positive_float, default=EXAGGERATION,
+                        help='deflection scale of the plate mesh')
 
 
 def run(args) -> int:
@@ -104,7 +111,7 @@ def run(args) -> int:
         print(f'rig bag2rrd: {args.out}: the output file must end in .rrd', file=sys.stderr)
         return 2
     outputs = Outputs(save=args.out, serve=args.serve, spawn=args.spawn, grpc_port=args.grpc_port,
-                      web_port=args.web_port)
+                      web_port=args.web_port, bind=args.bind)
     try:
         dash = convert(args.bag, outputs, until_s=args.until, mesh_fps=args.mesh_fps,
                        exaggeration=args.exaggeration)
@@ -121,6 +128,8 @@ def run(args) -> int:
     if args.out:
         print(f'wrote {args.out} (open with: rerun {args.out})')
     if args.serve or args.spawn:
+        for note in dash.notes:
+            print(f'rig bag2rrd: {note}', file=sys.stderr)
         for k, v in dash.urls.items():
             print(f'{k}: {v}')
         print('serving; Ctrl-C to stop', flush=True)

@@ -70,15 +70,16 @@ def spin(overrides: dict, contents=None) -> int:
 
 
 def add_arguments(parser):
-    parser.add_argument('bag', help='bag directory (or one .mcap file)')
-    parser.add_argument('--rate', '-r', type=float, default=1.0, help='playback speed factor')
+    from deltawing_contract import cli_types as T
+    parser.add_argument('bag', type=T.existing_path, help='bag directory (or one .mcap file)')
+    parser.add_argument('--rate', '-r', type=T.positive_float, default=1.0, help='playback speed factor')
     parser.add_argument('--topics', nargs='+', default=[], help='replay only these topics')
     parser.add_argument('--loop', '-l', action='store_true', help='start again at the end')
-    parser.add_argument('--start-offset', type=float, default=0.0, metavar='S',
+    parser.add_argument('--start-offset', type=T.float_in('s', 0.0), default=0.0, metavar='S',
                         help='start S seconds into the bag (latched topics still delivered)')
     parser.add_argument('--clock', action='store_true', help='publish the bag time on /clock')
-    parser.add_argument('--clock-rate', type=float, default=40.0, help='/clock rate [Hz]')
-    parser.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
+    parser.add_argument('--clock-rate', type=T.hertz, default=40.0, help='/clock rate [Hz]')
+    parser.add_argument('--wait-for-subscribers', type=T.non_negative_int, default=0, metavar='N',
                         help='start when N subscribers listen on --gate-topic')
     parser.add_argument('--gate-topic', default='/wing_state')
 

@@ -5,8 +5,9 @@ so a live run and its bag look the same. Subscribes /gust, /wing_state, /mode_sh
 (transient-local), /vibrometer/records, /vibrometer/results and every RigStatus topic it
 discovers (*/status). Publishes /rerun_bridge/status: last_sequence is the last /wing_state
 sequence logged (what a backlog check compares with the plant's), sim_time_s the time reached.
-Outputs (parameters): save (an .rrd path), serve (gRPC server + web viewer on localhost, ports
-grpc_port / web_port), spawn (native viewer). mesh_fps, exaggeration, w_over_h_limit and
+Outputs (parameters): save (an .rrd path), serve (gRPC server + web viewer, ports grpc_port /
+web_port, a taken one replaced by a free one; both bind 127.0.0.1 unless `bind` names another
+address), spawn (native viewer). It prints the URLs it really serves (`[rerun_bridge] web: URL`). mesh_fps, exaggeration, w_over_h_limit and
 spectra_period_s shape the view (dashboard/logger.py).
 On SIGINT/SIGTERM it first drains what DDS has already delivered (until nothing came for 0.5 s),
 logs the final spectra and closes the file: a stopped run loses nothing that reached the bridge.
@@ -27,7 +28,10 @@ from deltawing_contract.status import State
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from deltawing_contract import cli_types
+
 from .dashboard import Dashboard
+from .ros_env import domain_error
 from .dashboard.logger import EXAGGERATION, MESH_FPS, W_OVER_H_LIMIT
 from .dashboard.outputs import Outputs, open_recording
 
@@ -41,15 +45,18 @@ class BridgeNode(Node):
         mesh_fps = p['mesh_fps'] or MESH_FPS
         exaggeration = p['exaggeration'] or EXAGGERATION
         outputs = Outputs(save=p['save'] or None, serve=p['serve'], spawn=p['spawn'],
-                          grpc_port=p['grpc_port'], web_port=p['web_port'])
+                          grpc_port=p['grpc_port'], web_port=p['web_port'], bind=p['bind'] or '127.0.0.1')
         if not outputs.any():
             raise ValueError("rerun_bridge: no output; set 'save' (an .rrd path), 'serve' or 'spawn'")
         if outputs.save and not outputs.save.endswith('.rrd'):
             raise ValueError(f"rerun_bridge: save must name an .rrd file, got {outputs.save!r}")
         opened = open_recording(outputs, exaggeration)
+        self.opened = opened
         self.dash = Dashboard(opened.recording, mesh_fps=mesh_fps, exaggeration=exaggeration,
                               w_over_h_limit=p['w_over_h_limit'] or W_OVER_H_LIMIT,
                               spectra_period_s=p['spectra_period_s'])
+        for note in opened.notes:
+            print(f'[rerun_bridge] {note}', flush=True)
         for kind, url in opened.urls.items():
             print(f'[rerun_bridge] {kind}: {url}', flush=True)
         self.n_data = 0   # data callbacks so far (the drain watches it)
@@ -131,6 +138,7 @@ def main(args=None):
         return 2
     finally:
         if node is not None:
+            node.opened.close()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
@@ -138,14 +146,21 @@ def main(args=None):
 
 # --- ./rig dashboard ----------------------------------------------------------------------------
 def add_arguments(parser):
-    parser.add_argument('--serve', action='store_true', help='gRPC server + web viewer on localhost (the default)')
+    parser.add_argument('--serve', action='store_true', help='gRPC server + web viewer on --bind (the default)')
     parser.add_argument('--spawn', action='store_true', help='native Rerun viewer (needs a display)')
-    parser.add_argument('--save', metavar='FILE.rrd', help='write the recording to this .rrd file')
-    parser.add_argument('--grpc-port', type=int, default=9876)
-    parser.add_argument('--web-port', type=int, default=9090)
-    parser.add_argument('--mesh-fps', type=float, default=MESH_FPS, help='plate frames per second of simulation time')
-    parser.add_argument('--exaggeration', type=float, default=EXAGGERATION, help='deflection scale of the plate mesh')
-    parser.add_argument('--domain-id', type=int, help="ROS_DOMAIN_ID of the run to watch (`rig launch` prints it)")
+    parser.add_argument('--save', metavar='FILE.rrd', type=cli_types.output_file('.rrd'),
+                        help='write the recording to this .rrd file')
+    parser.add_argument('--grpc-port', type=cli_types.port, default=9876, help='gRPC port (a free one if taken)')
+    parser.add_argument('--web-port', type=cli_types.port, default=9090, help='web viewer port (a free one if taken)')
+    parser.add_argument('--bind', type=cli_types.bind_address, default='127.0.0.1', metavar='ADDR',
+                        help='address the servers listen on: an explicit lab-network address (or 0.0.0.0) '
+                             'to be reachable from other machines')
+    parser.add_argument('--mesh-fps', type=cli_types.positive_float, default=MESH_FPS,
+                        help='plate frames per second of simulation time')
+    parser.add_argument('--exaggeration', type=cli_types.positive_float, default=EXAGGERATION,
+                        help='deflection scale of the plate mesh')
+    parser.add_argument('--domain-id', type=cli_types.from_error(domain_error, int, 'domain id'),
+                        help="ROS_DOMAIN_ID of the run to watch (`rig launch` prints it)")
 
 
 def run(args) -> int:
@@ -154,7 +169,7 @@ def run(args) -> int:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
     serve = args.serve or not (args.spawn or args.save)
     params = {'serve': 'true' if serve else 'false', 'spawn': 'true' if args.spawn else 'false',
-              'save': args.save or '', 'grpc_port': args.grpc_port, 'web_port': args.web_port,
+              'save': args.save or '', 'grpc_port': args.grpc_port, 'web_port': args.web_port, 'bind': args.bind,
               'mesh_fps': float(args.mesh_fps), 'exaggeration': float(args.exaggeration)}
     ros_args = [NAME, '--ros-args']
     for k, v in params.items():

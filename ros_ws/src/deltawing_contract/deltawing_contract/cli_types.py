@@ -47,9 +47,9 @@ def number(text, unit='', minimum=None, exclusive=False, maximum=None, integer=F
     if not math.isfinite(value):
         raise OptionError(f'a finite number expected, got {text!r}')
     if minimum is not None and (value <= minimum if exclusive else value < minimum):
-        raise OptionError(f'must be {">" if exclusive else ">="} {minimum:g}{_unit(unit)}, got {text}')
+        raise OptionError(f'must be {">" if exclusive else ">="} {minimum:g}{_unit(unit)}, got {text}{_unit(unit)}')
     if maximum is not None and value > maximum:
-        raise OptionError(f'must be <= {maximum:g}{_unit(unit)}, got {text}')
+        raise OptionError(f'must be <= {maximum:g}{_unit(unit)}, got {text}{_unit(unit)}')
     return value
 
 

@@ -16,6 +16,8 @@ import numpy as np
 import yaml
 from deltawing_contract.limits import BOX_LENGTH_M
 
+from deltawing_contract import cli_types as T
+
 from gust_generator import analysis, config
 from gust_generator.sources import factory
 
@@ -34,25 +36,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      '(gust) and the comments of those files.')
     parser.add_argument('--mode', choices=factory.MODES,
                         help='gust mode (default: the mode of --config, else rsc-sweep)')
-    parser.add_argument('--config', metavar='YAML',
+    parser.add_argument('--config', metavar='YAML', type=T.existing_file,
                         help='parameter file (default: config/<mode>.yaml of the package)')
     parser.add_argument('--set', metavar='KEY=VALUE', action='append', default=[],
                         help='override one config value (YAML syntax), e.g. --set periods=3')
-    parser.add_argument('--airspeed', type=float, metavar='U', help="airspeed, m/s (default: the config file's airspeed_m_s)")
-    parser.add_argument('--rate', type=float, metavar='HZ',
+    parser.add_argument('--airspeed', type=T.airspeed, metavar='U', help="airspeed, m/s (default: the config file's airspeed_m_s)")
+    parser.add_argument('--rate', type=T.hertz, metavar='HZ',
                         help='sample rate, Hz (default: the plant rate U / dx, dx = c / 15)')
-    parser.add_argument('--duration', type=float, metavar='S',
+    parser.add_argument('--duration', type=T.seconds, metavar='S',
                         help='record length, s (default: one schedule / a mode-specific length)')
-    parser.add_argument('--seed', type=int, metavar='N', help="seed of random sources (default: the config file's seed)")
-    parser.add_argument('--amplitude-deg', type=float, metavar='DEG',
+    parser.add_argument('--seed', type=T.non_negative_int, metavar='N', help="seed of random sources (default: the config file's seed)")
+    parser.add_argument('--amplitude-deg', type=T.amplitude_deg, metavar='DEG',
                         help="gust amplitude, deg (default: the config file's amplitude_deg)")
-    parser.add_argument('--frequency-hz', type=float, metavar='HZ',
+    parser.add_argument('--frequency-hz', type=T.float_in('Hz', 0.0), metavar='HZ',
                         help="harmonic gust frequency, Hz (default: the config file's frequency_hz)")
-    parser.add_argument('--csv', metavar='PATH', help='measured series (CSV) for --mode playback (default: none)')
-    parser.add_argument('--chunk', type=int, default=4096, metavar='N',
+    parser.add_argument('--csv', metavar='PATH', type=T.existing_file, help='measured series (CSV) for --mode playback (default: none)')
+    parser.add_argument('--chunk', type=T.positive_int, default=4096, metavar='N',
                         help='samples per chunk the record is generated in (the node generates '
                              'chunk by chunk the same way; the record does not depend on it)')
-    parser.add_argument('--plot', metavar='PNG', help='write time history and PSD to this PNG (default: no plot)')
+    parser.add_argument('--plot', metavar='PNG', type=T.output_file(), help='write time history and PSD to this PNG (default: no plot)')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
     for action in parser._actions:
         # these helps say their default in words; '%(default).0s' (prints nothing) keeps

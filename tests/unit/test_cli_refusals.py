@@ -1,0 +1,195 @@
+"""A corpus of bad `./rig` command lines (issue 14, item 5): bad ranges, units, numbers and paths are
+refused with exit code 2 and exactly one line on stderr naming the option, and never a traceback.
+
+Each runs `python -m deltawing_bringup.cli ...` as a process, in the environment of tools/env.sh
+(the test run's own), and fails in argument checking (argparse ``type=`` checks of
+deltawing_contract/cli_types.py, or a refusal before any model is built), so the corpus is fast.
+The checks themselves are unit-tested below on their own.
+"""
+import math
+import os
+import socket
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from deltawing_contract import cli_types as T
+
+FILE = os.path.abspath(__file__)   # a file that exists (and is not a directory, nor a bag)
+HERE = os.path.dirname(FILE)
+
+# (command line, text the one line must contain: the option it names)
+BAD = [
+    # ranges
+    ('flutter --speeds 60:5:1', '--speeds'),
+    ('flutter --speeds 5:60:0', '--speeds'),
+    ('flutter --speeds 5:60:-1', '--speeds'),
+    ('flutter --speeds abc', '--speeds'),
+    ('flutter --speeds 5:60', '--speeds'),
+    ('flutter --speeds 5:60:1e-6', '--speeds'),     # 55 million points
+    ('flutter --speeds 0:60:1', '--speeds'),        # an airspeed of 0
+    ('flutter --speeds nan:60:1', '--speeds'),
+    ('harmonic --freqs 40:0.5:0.5', '--freqs'),
+    ('harmonic --freqs 1,x,3', '--freqs'),
+    ('rms-vs-speed --speeds 50:5:1', '--speeds'),
+    ('rms-vs-speed --freqs -1,10', '--freqs'),
+    # numbers and units
+    ('harmonic --amplitude-deg -1', '--amplitude-deg'),
+    ('harmonic --amplitude-deg nan', '--amplitude-deg'),
+    ('sweep --amplitude-deg -0.5', '--amplitude-deg'),
+    ('rms-vs-speed --amplitude-deg inf', '--amplitude-deg'),
+    ('harmonic --speed -20', '--speed'),
+    ('lco --duration 0', '--duration'),
+    ('sweep --f-high 0', '--f-high'),
+    ('rms-vs-speed --workers 0', '--workers'),
+    ('aero --ra abc', '--ra'),
+    ('gust --amplitude-deg -1', '--amplitude-deg'),
+    ('gust --rate 0', '--rate'),
+    ('gust --duration -3', '--duration'),
+    ('gust --chunk 0', '--chunk'),
+    ('gust --airspeed fast', '--airspeed'),
+    ('replay {file} --rate 0', '--rate'),
+    ('replay {file} --rate nan', '--rate'),
+    ('replay {file} --start-offset -1', '--start-offset'),
+    ('import --csv {file} -o {tmp}/new --sample-rate 0', '--sample-rate'),
+    ('bag2rrd {file} --serve --web-port 70000', '--web-port'),
+    ('bag2rrd {file} --serve --bind 10.255.255.1', '--bind'),   # not an address of this machine
+    ('bag2rrd {file} --serve --bind localhost:80', '--bind'),
+    ('dashboard --bind abc', '--bind'),
+    ('dashboard --domain-id abc', '--domain-id'),
+    ('dashboard --domain-id 500', '--domain-id'),
+    ('dashboard --mesh-fps 0', '--mesh-fps'),
+    # paths: unwritable output, missing input
+    ('flutter --plot /proc/x', '--plot'),
+    ('flutter --plot {file}/sub', '--plot'),         # a path under a file
+    ('modes --plot /proc/x', '--plot'),
+    ('paper --out /proc/x', '--out'),
+    ('gust --plot /proc/x/gust.png', '--plot'),
+    ('report {file} --out /proc/x', '--out'),
+    ('report /no/such/bag --out {tmp}/r', 'bag'),
+    ('compare /no/such/bag {file} --out {tmp}/c', 'bag_a'),
+    ('compare {here} {here} --out {file}', '--out'),  # a file where the directory should be
+    ('flutter --config /no/such/plant.yaml', '--config'),
+    ('flutter --structure {here}', '--structure'),   # a directory, not a file
+    ('modes --config /no/such/structure.yaml', '--config'),
+    ('gust --config /no/such/gust.yaml', '--config'),
+    ('gust --mode playback --csv /no/such.csv', '--csv'),
+    ('import --csv /no/such.csv -o {tmp}/new', '--csv'),
+    ('import --csv {file} -o {file}', '--output'),    # exists already
+    ('import --uff {file} -o /proc/x/bag', '--output'),
+    ('import --csv {file} -o {tmp}/new --mapping /no/such.yaml', '--mapping'),
+    ('import --csv {file} -o {tmp}/new --unit velocity=furlong/s', 'velocity'),
+    ('export --uff /no/such/bag {tmp}/out.uff', '--uff'),
+    ('export --uff {here} /proc/x/out.uff', '--uff'),
+    ('replay /no/such/bag', 'bag'),
+    ('bag2rrd /no/such/bag {tmp}/out.rrd', 'bag'),
+    ('bag2rrd {file} {tmp}/out.txt', 'out'),         # not an .rrd
+    ('bag2rrd {file} /proc/x/out.rrd', 'out'),
+    ('dashboard --save /proc/x/out.rrd', '--save'),
+    # argparse's own refusals: one line too, not a usage dump
+    ('flutter --no-such-option', '--no-such-option'),
+    ('report', 'bag'),
+    ('doctor extra', 'extra'),
+]
+
+
+def _run(line, env, tmp_path):
+    args = line.format(file=FILE, here=HERE, tmp=tmp_path).split()
+    return subprocess.run([sys.executable, '-m', 'deltawing_bringup.cli', *args], env=env, capture_output=True,
+                          text=True, timeout=120, stdin=subprocess.DEVNULL)
+
+
+@pytest.fixture(scope='module')
+def corpus(ros_domain_id, tmp_path_factory):
+    """Every command line of BAD run once, a few at a time (each is a Python start-up and its
+    imports, ~1 s; nothing is computed), in one temp dir: line -> CompletedProcess."""
+    from deltawing_bringup.ros_env import private_env
+    env, tmp = private_env(ros_domain_id), tmp_path_factory.mktemp('refusals')
+    with ThreadPoolExecutor(max_workers=max(2, min(4, os.cpu_count() or 2))) as pool:
+        done = dict(zip([b[0] for b in BAD], pool.map(lambda b: _run(b[0], env, tmp), BAD)))
+    done['tmp'] = tmp
+    return done
+
+
+@pytest.mark.slow   # ~70 Python start-ups with the commands' imports: 20-50 s on two busy cores
+@pytest.mark.parametrize('line,names', BAD, ids=[b[0] for b in BAD])
+def test_refused_in_one_line_exit_2(line, names, corpus):
+    p, tmp_path = corpus[line], corpus['tmp']
+    err_lines = p.stderr.splitlines()
+    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
+    assert 'Traceback' not in p.stderr + p.stdout
+    assert len(err_lines) == 1, p.stderr
+    assert err_lines[0].startswith('rig ') and names in err_lines[0], err_lines[0]
+    assert not os.path.exists(tmp_path / 'new') and not os.path.exists('/proc/x')
+
+
+def test_a_negative_gust_amplitude_is_said_in_degrees(ros_env, tmp_path):
+    """Given in deg, refused in deg (the analyses' library path used to say -0.01745... rad)."""
+    p = _run('harmonic --amplitude-deg -1', ros_env, tmp_path)
+    assert '-1 deg' in p.stderr and 'rad' not in p.stderr, p.stderr
+    from gust_generator.sources.factory import build_source
+    with pytest.raises(ValueError, match=r'got -1 deg \(-0\.0174533 rad\)'):
+        build_source({'mode': 'harmonic', 'amplitude_deg': -1.0, 'frequency_hz': 5.0})
+
+
+def test_the_corpus_is_big_enough():
+    assert len(BAD) >= 30
+    assert len({b[0].split()[0] for b in BAD}) >= 12   # across the commands
+
+
+# -- the checks on their own ----------------------------------------------------------------------
+
+def test_parse_range_values_as_before():
+    assert T.parse_range('5:60:1') == [5.0 + k for k in range(56)]
+    assert T.parse_range('0.5:40:0.5')[-1] == 40.0 and len(T.parse_range('0.5:40:0.5')) == 80
+    assert T.parse_range('1, 10,20') == [1.0, 10.0, 20.0]
+    assert T.range_of('Hz', 0.0)('0,1,10,20') == '0,1,10,20'   # the text goes on to the command
+
+
+@pytest.mark.parametrize('text,why', [
+    ('60:5:1', 'START must be < STOP'), ('5:5:1', 'START must be < STOP'), ('5:60:0', 'STEP'),
+    ('5:60:-1', 'STEP'), ('a:b:c', 'START:STOP:STEP'), ('1:2:3:4', 'START:STOP:STEP'), ('', 'expected'),
+    ('inf:5:1', 'finite'), ('0:1e9:1', 'more than'), ('1,nan', 'finite')])
+def test_parse_range_refusals(text, why):
+    with pytest.raises(T.OptionError, match=why):
+        T.parse_range(text)
+    with pytest.raises(ValueError):   # OptionError is a ValueError: library callers catch it so
+        T.parse_range(text)
+
+
+def test_numbers():
+    assert T.amplitude_deg('0.75') == 0.75 and T.amplitude_deg('0') == 0.0
+    assert T.port('9090') == 9090 and T.positive_int('3') == 3
+    for fn, text, why in ((T.amplitude_deg, '-1', '>= 0 deg'), (T.positive_float, '0', '> 0'),
+                          (T.seconds, 'nan', 'finite'), (T.port, '0', '>= 1'), (T.port, '1.5', 'whole'),
+                          (T.hertz, 'fast', 'number in Hz')):
+        with pytest.raises(T.OptionError, match=why):
+            fn(text)
+    assert math.isfinite(T.finite_float('-3'))
+
+
+def test_output_probes_leave_no_trace(tmp_path):
+    target = tmp_path / 'a' / 'b' / 'c'
+    assert T.output_dir(str(target)) == str(target)
+    assert not (tmp_path / 'a').exists()                # the probe removed what it created
+    assert T.output_file('.rrd')(str(target / 'x.rrd'))
+    assert not (tmp_path / 'a').exists()
+    (tmp_path / 'f').write_text('x')
+    for bad in (str(tmp_path / 'f'), str(tmp_path / 'f' / 'sub'), '/proc/x', '/proc/x/y'):
+        with pytest.raises(T.OptionError):
+            T.output_dir(bad)
+    with pytest.raises(T.OptionError, match='is a directory'):
+        T.output_file()(str(tmp_path))
+    with pytest.raises(T.OptionError, match='exists already'):
+        T.new_output_dir(str(tmp_path))
+
+
+def test_bind_address():
+    assert T.bind_address('127.0.0.1') == '127.0.0.1' and T.bind_address('0.0.0.0') == '0.0.0.0'
+    for bad in ('localhost', '127.0.0.1:80', '10.255.255.1', '999.1.1.1'):
+        with pytest.raises(T.OptionError):
+            T.bind_address(bad)
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))   # the check binds port 0: it never takes a port a server needs
