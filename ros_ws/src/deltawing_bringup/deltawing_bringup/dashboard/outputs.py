@@ -89,13 +89,22 @@ def free_port(bind: str, port: int) -> int:
 
 def url_host(bind: str) -> str:
     """The host a client puts in a URL for a server bound to bind (a wildcard: this machine's address)."""
-    if bind in WILDCARDS:
-        try:
-            addr = socket.gethostbyname(socket.gethostname())
-        except OSError:
-            addr = LOOPBACK
-        return addr
+    if bind in WILDCARDS:   # the address of the default route (a UDP connect sends nothing), else the host name's
+        for find in (lambda: _route_address(), lambda: socket.gethostbyname(socket.gethostname())):
+            try:
+                addr = find()
+            except OSError:
+                continue
+            if not addr.startswith('127.') and addr != '0.0.0.0':
+                return addr
+        return LOOPBACK
     return f'[{bind}]' if ':' in bind else bind
+
+
+def _route_address() -> str:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.connect(('10.255.255.255', 1))
+        return s.getsockname()[0]
 
 
 def grpc_url(host: str, port: int) -> str:
