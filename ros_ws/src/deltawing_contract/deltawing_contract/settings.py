@@ -152,6 +152,11 @@ class Schema:
     checks: Tuple[Check, ...] = ()
     optional: bool = False
     help: str = ''
+    each: Optional['Schema'] = None   # a map of names the user chooses: every other key is read with it
+
+    def spec(self, key):
+        """The Field or Schema of a key (None: unknown)."""
+        return self.fields.get(key, self.each)
 
     @property
     def required(self) -> bool:
@@ -337,9 +342,9 @@ def _read_node(node, loader, schema: Schema, source: str, prefix: str) -> dict:
         if key in out:
             raise SettingsError(source, line, name,
                                 f'duplicated key (first given on line {out[key].line})')
-        if key not in schema.fields:
+        spec = schema.spec(key)
+        if spec is None:
             raise SettingsError(source, line, name, _unknown(key, schema.fields))
-        spec = schema.fields[key]
         if isinstance(spec, Schema):
             if isinstance(value_node, yaml.ScalarNode) and value_node.tag == 'tag:yaml.org,2002:null':
                 value = {}
@@ -362,9 +367,9 @@ def _read_plain(data, schema: Schema, source: str, prefix: str) -> dict:
         name = _dotted(prefix, str(key))
         if not isinstance(key, str):
             raise SettingsError(source, None, name, f'a key must be a string, got {key!r}')
-        if key not in schema.fields:
+        spec = schema.spec(key)
+        if spec is None:
             raise SettingsError(source, None, name, _unknown(key, schema.fields))
-        spec = schema.fields[key]
         if isinstance(spec, Schema):
             out[key] = _Entry(_read_plain({} if value is None else value, spec, source, name),
                               source, None)
@@ -408,6 +413,10 @@ def _finish(tree: dict, schema: Schema, source: str, line: Optional[int], prefix
             out[key] = spec.default
         else:
             out[key] = entry.value
+    if schema.each is not None:   # the named entries of a map
+        for key, entry in tree.items():
+            if key not in schema.fields:
+                out[key] = _finish(entry.value, schema.each, entry.source, entry.line, _dotted(prefix, key), partial)
     if not partial:
         for check in schema.checks:
             bad = check(out)
