@@ -158,11 +158,13 @@ def test_bag2rrd_of_the_bag_equals_the_bag_and_the_live_view(run):
 
 
 def test_bag2rrd_bad_input_is_named(tmp_path, ros_env):
-    """A missing bag and a directory that is no bag: exit 1, one line naming the path, no traceback."""
-    for bag in (tmp_path / 'nope', tmp_path):
+    """A missing bag (refused with the arguments: exit 2) and a directory that is no bag (found
+    reading it: exit 1): one line naming the path, no traceback."""
+    for bag, code in ((tmp_path / 'nope', 2), (tmp_path, 1)):
         p = subprocess.run([sys.executable, '-m', 'deltawing_bringup.cli', 'bag2rrd', str(bag),
                             str(tmp_path / 'x.rrd')], env=ros_env, capture_output=True, text=True, timeout=60)
-        assert p.returncode == 1 and str(bag) in p.stderr and 'Traceback' not in p.stderr, p.stderr
+        assert p.returncode == code and str(bag) in p.stderr and 'Traceback' not in p.stderr, p.stderr
+        assert len(p.stderr.splitlines()) == 1, p.stderr
 
 
 def test_bridge_keeps_up_at_real_time(run):
