@@ -121,7 +121,7 @@ BAD_OPTIONS = [
     (['--domain-id', '500'], '--domain-id 500: a ROS domain id must be in 0..101'),
     (['--domain-id', 'abc'], '--domain-id abc: a ROS domain id is a whole number'),
     (['--dashboard', 'holo'], "--dashboard 'holo': expected serve, spawn or a FILE.rrd"),
-    (['--record', '/proc/no/such/dir/bag'], '--record /proc/no/such/dir/bag: no directory'),
+    (['--record', '/proc/no/such/dir/bag'], '--record /proc/no/such/dir/bag: cannot write into /proc'),
 ]
 
 

@@ -15,6 +15,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ScanPointResult.msg"
   "msg/RigStatus.msg"
   "msg/PlantProgress.msg"
+  "msg/ChannelChunk.msg"
+  "msg/IngestStatus.msg"
   "srv/SetAirspeed.srv"
   "srv/SetGust.srv"
   "srv/SetScan.srv"

@@ -35,6 +35,8 @@ COMMANDS = {
     'export': ('deltawing_bringup.interchange.export_cli', 'a bag\'s vibrometer records -> UFF (datasets 2411 + 58)'),
     'dashboard': ('deltawing_bringup.rerun_bridge', 'live Rerun dashboard of a running rig: --serve, --spawn, --save FILE.rrd'),
     'bag2rrd': ('deltawing_bringup.bag2rrd', 'a bag as the Rerun dashboard: plate mesh, series, spectra, scan map (.rrd)'),
+    'ingest': ('deltawing_bringup.ingest_node', 'tunnel data in: a DAQ stream (UDP, topics, CSV) -> rig topics'),
+    'daq-sim': ('deltawing_bringup.daq_sim', 'DAQ stream emulator: a bag or sines as a tunnel DAQ sends them'),
     'publish-test': ('deltawing_bringup.tools.test_publisher', 'publish every rig message type (for tests)'),
 }
 

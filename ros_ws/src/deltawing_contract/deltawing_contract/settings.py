@@ -144,8 +144,8 @@ class Schema:
     """A mapping of known keys: ``Field``s and nested ``Schema`` sections.
 
     ``checks`` are cross-field rules run on the section's final values (after overlays and
-    defaults). ``optional`` lets a section be absent (its fields then take their defaults; a
-    section with required fields that is absent is refused unless optional).
+    defaults). ``optional`` lets a section be absent (its fields then take their defaults; an
+    absent optional section with required fields is None; absent and not optional, refused).
     """
 
     fields: Mapping[str, Union[Field, 'Schema']]
@@ -402,7 +402,8 @@ def _finish(tree: dict, schema: Schema, source: str, line: Optional[int], prefix
                     continue
                 if spec.required and _has_required(spec):
                     raise SettingsError(source, line, name, 'missing section')
-                out[key] = _finish({}, spec, source, line, name, partial)
+                # an absent optional section: its defaults, or None when it has required keys
+                out[key] = None if _has_required(spec) else _finish({}, spec, source, line, name, partial)
             else:
                 out[key] = _finish(entry.value, spec, entry.source, entry.line, name, partial)
         elif entry is None:

@@ -30,6 +30,9 @@ PLANT_PROGRESS = Topic('/plant/progress', MSGS + 'PlantProgress', depth=1, latch
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', depth=10)
 VIBROMETER_RECORDS = Topic('/vibrometer/records', MSGS + 'VibrometerRecord', depth=1000, keep_all_readers=True)
 VIBROMETER_RESULTS = Topic('/vibrometer/results', MSGS + 'ScanPointResult', depth=100, latched=True)
+#: Tunnel ingest: calibrated DAQ channels other than the gust probe and the LDV, and what it lost.
+TUNNEL_CHANNELS = Topic('/tunnel/channels', MSGS + 'ChannelChunk', depth=1000, keep_all_readers=True)
+INGEST_STATS = Topic('/ingest/stats', MSGS + 'IngestStatus', depth=1, latched=True)
 STATUS_TYPE = MSGS + 'RigStatus'
 
 #: Node name -> its RigStatus topic (latched, depth 1). The plant reports on /plant/status.
@@ -39,6 +42,8 @@ STATUS_TOPICS = {
     'vibrometer': '/vibrometer/status',
     'replay': '/replay/status',
     'rerun_bridge': '/rerun_bridge/status',
+    'ingest': '/ingest/status',
+    'daq_sim': '/daq_sim/status',
 }
 
 
@@ -47,7 +52,7 @@ def status_topic(node: str) -> Topic:
 
 
 #: Nodes that feed the graph: when all of a run's sources have exited, nothing else can happen.
-SOURCE_NODES = ('gust_generator', 'delta_wing_sim', 'replay')
+SOURCE_NODES = ('gust_generator', 'delta_wing_sim', 'replay', 'ingest', 'daq_sim')
 
 # Services (type, name).
 SET_GUST = ('delta_wing_msgs/srv/SetGust', '/gust_generator/set_gust')
@@ -57,4 +62,5 @@ SET_AIRSPEED = ('delta_wing_msgs/srv/SetAirspeed', '/plant/set_airspeed')
 SET_SCAN = ('delta_wing_msgs/srv/SetScan', '/vibrometer/set_scan')
 
 #: The rig's data topics, for tools that list or check them.
-DATA_TOPICS = (GUST, WING_STATE, MODE_SHAPES, PLANT_PROGRESS, CLOCK, VIBROMETER_RECORDS, VIBROMETER_RESULTS)
+DATA_TOPICS = (GUST, WING_STATE, MODE_SHAPES, PLANT_PROGRESS, CLOCK, VIBROMETER_RECORDS, VIBROMETER_RESULTS,
+               TUNNEL_CHANNELS, INGEST_STATS)

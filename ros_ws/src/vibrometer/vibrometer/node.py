@@ -30,6 +30,21 @@ from vibrometer.shapes import mode_values_at
 from vibrometer.spectra import analyse_point
 
 
+def record_message(rec, sequence) -> VibrometerRecord:
+    """The VibrometerRecord of an instrument record (also the tunnel ingest's LDV records)."""
+    m = VibrometerRecord()
+    m.header.stamp, m.header.frame_id = stamp(rec.t_first_s), topics.FRAME_ID
+    m.sequence = int(sequence)
+    m.scan_point_index, m.scan_point_id = rec.point.index, rec.point.id
+    m.position.x, m.position.y = float(rec.point.x_m), float(rec.point.y_m)
+    m.direction.x, m.direction.y, m.direction.z = (float(v) for v in rec.point.direction)
+    m.sample_rate_hz, m.first_sample_index = rec.sample_rate_hz, rec.first_sample_index
+    m.velocity_mps = rec.velocity_mps.tolist()
+    m.reference_angle_rad = rec.reference_angle_rad.tolist()
+    m.status, m.status_reason, m.n_dropouts = rec.status, rec.status_reason, rec.n_dropouts
+    return m
+
+
 class VibrometerNode(Node):
     NODE_NAME = 'vibrometer'
 
@@ -92,17 +107,8 @@ class VibrometerNode(Node):
             self.status.set(State.IDLE, 'scan complete')
 
     def publish_record(self, rec):
-        m = VibrometerRecord()
-        m.header.stamp, m.header.frame_id = stamp(rec.t_first_s), topics.FRAME_ID
-        m.sequence = self.sequence
+        m = record_message(rec, self.sequence)
         self.sequence += 1
-        m.scan_point_index, m.scan_point_id = rec.point.index, rec.point.id
-        m.position.x, m.position.y = float(rec.point.x_m), float(rec.point.y_m)
-        m.direction.x, m.direction.y, m.direction.z = (float(v) for v in rec.point.direction)
-        m.sample_rate_hz, m.first_sample_index = rec.sample_rate_hz, rec.first_sample_index
-        m.velocity_mps = rec.velocity_mps.tolist()
-        m.reference_angle_rad = rec.reference_angle_rad.tolist()
-        m.status, m.status_reason, m.n_dropouts = rec.status, rec.status_reason, rec.n_dropouts
         self.pub_rec.publish(m)
         recent = self.records.setdefault(rec.point.index, [])
         recent.append(rec)

@@ -127,6 +127,7 @@ class Launcher:
                 f'pacing={"live" if self.live else "batch"}', f'ros_domain_id={self.env["ROS_DOMAIN_ID"]}']
         for n in self.scenario.nodes:
             meta.append(f'parameters.{n.name}={yaml.safe_dump(n.parameters, default_flow_style=True).strip()}')
+        os.makedirs(os.path.dirname(os.path.abspath(self.record)), exist_ok=True)
         self.recorder_log = os.path.join(self.workdir, 'recorder.log')
         log = open(self.recorder_log, 'w')
         self.recorder = subprocess.Popen(
@@ -160,6 +161,10 @@ class Launcher:
                 # a replayed bag in place of the plant: play when the vibrometer and recorder listen
                 gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge,
                         'start_delay_s': 1.5 if self.record else 0.0}
+            elif spec.module == 'deltawing_bringup.daq_sim':
+                # the emulated DAQ sends when the ingest is up (and the recorder has matched its topics)
+                gate = {'start_after_subscribers': int('ingest' in names),
+                        'start_delay_s': 1.5 if self.record else 0.5}
             elif spec.module == 'delta_wing_sim.node':
                 # step only when the vibrometer and the recorder listen on /wing_state
                 gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge}

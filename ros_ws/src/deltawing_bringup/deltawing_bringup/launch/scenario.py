@@ -31,6 +31,8 @@ NODE_MODULES = {
     'vibrometer': 'vibrometer.node',
     'rerun_bridge': 'deltawing_bringup.rerun_bridge',
     'replay': 'deltawing_bringup.replay',   # a bag in place of the plant (plant-less profile)
+    'ingest': 'deltawing_bringup.ingest_node',   # real tunnel data in (docs/tunnel.md)
+    'daq_sim': 'deltawing_bringup.daq_sim',      # the DAQ stream emulator (the tunnel, emulated)
 }
 TOP_KEYS = {'name', 'description', 'pacing', 'duration_s', 'nodes', 'timeline', 'stop_when'}
 NODE_KEYS = {'parameters', 'module', 'required'}

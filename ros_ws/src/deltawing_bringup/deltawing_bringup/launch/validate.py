@@ -98,7 +98,31 @@ def _bridge(spec, p):
             raise _fail(spec, 'save', f'cannot write into {parent}')
 
 
-CHECKS = {'gust_generator': _gust, 'delta_wing_sim': _plant, 'vibrometer': _vibrometer, 'replay': _replay,
+def _channel_map(spec, p):
+    from ..tunnel import channel_map
+    if not p['map']:
+        raise _fail(spec, 'map', 'the channel map is not given (docs/tunnel.md)')
+    return _loads('channel map', spec, 'map', lambda: channel_map.load(p['map']))
+
+
+def _ingest(spec, p):
+    _channel_map(spec, p)
+
+
+def _daq_sim(spec, p):
+    _channel_map(spec, p)
+    if bool(p['bag']) == bool(p['synthetic']):
+        raise _fail(spec, 'bag', 'give the bag to play (e.g. --set daq_sim.bag=out/demo/bag) or synthetic signals')
+    if p['bag'] and not os.path.exists(p['bag']):
+        raise _fail(spec, 'bag', f'no such bag {p["bag"]}')
+    if p['synthetic']:
+        from ..tunnel.emulator import synthetic_signals
+        _loads('synthetic signals', spec, 'synthetic', lambda: synthetic_signals(p['synthetic']))
+        if not p['duration_s']:
+            raise _fail(spec, 'duration_s', 'synthetic signals need a duration')
+
+
+CHECKS = {'ingest': _ingest, 'daq_sim': _daq_sim, 'gust_generator': _gust, 'delta_wing_sim': _plant, 'vibrometer': _vibrometer, 'replay': _replay,
           'rerun_bridge': _bridge}
 
 
@@ -110,10 +134,13 @@ def check_record_path(record) -> None:
         raise ScenarioError(f'--record {record}: already exists; give a new bag path (the recorder never '
                             'overwrites a bag)')
     parent = os.path.dirname(os.path.abspath(record))
-    if not os.path.isdir(parent):
-        raise ScenarioError(f'--record {record}: no directory {parent}')
-    if not os.access(parent, os.W_OK):
-        raise ScenarioError(f'--record {record}: cannot write into {parent}')
+    existing = parent
+    while not os.path.exists(existing):   # missing directories are made (as ros2 bag record -o does)
+        existing = os.path.dirname(existing)
+    if not os.path.isdir(existing):
+        raise ScenarioError(f'--record {record}: {existing} is a file, not a directory')
+    if not os.access(existing, os.W_OK) or existing.startswith('/proc'):
+        raise ScenarioError(f'--record {record}: cannot write into {existing}')
 
 
 def validate(scenario, record=None) -> dict:

@@ -1,0 +1,289 @@
+"""ingest node (`./rig ingest --map MAP.yaml`; launcher node type `ingest`): real tunnel data in.
+
+Reads a DAQ stream described by a channel map (tunnel/channel_map.py, docs/tunnel.md) from UDP
+datagrams (tunnel/frame.py), std_msgs topics (Float64/Float32 one sample per message, or
+Float64MultiArray/Float32MultiArray a block) or a CSV file the DAQ program is still writing, and
+publishes the rig's own interfaces, so every downstream tool (recorder, dashboards, report,
+compare, export, replay) works on tunnel data unchanged:
+  /gust (GustChunk)                 the gust probe, calibrated to rad, at the DAQ rate
+  /vibrometer/records (VibrometerRecord)  each LDV channel cut into records by the vibrometer library
+  /tunnel/channels (ChannelChunk)   every other calibrated channel (airspeed, cylinder rate, ...)
+  /ingest/stats (IngestStatus)      received, lost, duplicated, reordered; rate; clock offset/drift
+  /ingest/status (RigStatus)        waiting / running / stream ended / fault, with the reason
+Lost samples are NaN at their own index. Parameters: deltawing_contract/parameters.py NODES['ingest'].
+"""
+from __future__ import annotations
+
+import collections
+import socket
+import threading
+import time
+
+import numpy as np
+from delta_wing_msgs.msg import ChannelChunk, GustChunk, IngestStatus, VibrometerRecord
+from deltawing_contract import qos, topics
+from deltawing_contract.node import declare_parameters, run_node
+from deltawing_contract.reporter import StatusReporter
+from deltawing_contract.stamps import split
+from deltawing_contract.status import State
+from rclpy.node import Node
+from std_msgs.msg import Float32, Float32MultiArray, Float64, Float64MultiArray
+
+from .tunnel import channel_map
+from .tunnel.assembler import Assembler
+from .tunnel.frame import FrameError, decode
+from .tunnel.ingest import Ingest
+from .tunnel.sources import ChannelStreams, CsvTail
+from vibrometer.node import record_message
+
+STD_TYPES = {'std_msgs/msg/Float64': Float64, 'std_msgs/msg/Float32': Float32,
+             'std_msgs/msg/Float64MultiArray': Float64MultiArray, 'std_msgs/msg/Float32MultiArray': Float32MultiArray}
+
+
+class UdpReceiver:
+    """A thread that takes datagrams off the socket as they come (arrival time kept)."""
+
+    def __init__(self, bind, port):
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+        self.sock.bind((bind, port))
+        self.sock.settimeout(0.1)
+        self.queue = collections.deque()
+        self.stop = False
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while not self.stop:
+            try:
+                data, _ = self.sock.recvfrom(65536)
+            except socket.timeout:
+                continue
+            except OSError:
+                return
+            self.queue.append((data, time.monotonic()))
+
+    def close(self):
+        self.stop = True
+        self.thread.join(timeout=1.0)
+        self.sock.close()
+
+
+class IngestNode(Node):
+    NODE_NAME = 'ingest'
+
+    def __init__(self):
+        super().__init__(self.NODE_NAME)
+        p = declare_parameters(self)
+        if not p['map']:
+            raise ValueError('ingest: no channel map given (parameter map, or ./rig ingest --map MAP.yaml)')
+        self.cmap = cmap = channel_map.load(p['map'])
+        daq = cmap.daq
+        self.source = daq['source']
+        self.idle_end_s, self.wait_timeout_s = p['idle_end_s'], p['wait_timeout_s']
+        self.core = Ingest(cmap)
+        self.assembler = Assembler(daq['n_channels'], daq['sample_rate_hz'], daq['reorder_window_s'],
+                                   daq['rate_tolerance'])
+        self.udp = self.csv = self.streams = None
+        if self.source == 'udp':
+            bind, port = p['bind'] or daq['bind'], p['port'] or daq['port']
+            self.address = f'udp://{bind}:{port}'
+            self.udp = UdpReceiver(bind, port)
+        elif self.source == 'csv':
+            path = p['csv_path'] or daq['csv_path']
+            if not path:
+                raise ValueError(f'{cmap.path}: source csv needs daq.csv_path (or the csv_path parameter)')
+            self.address = f'file://{path}'
+            self.csv = CsvTail(path, {c.index: c.column for c in cmap.channels}, daq['time_column'],
+                               daq['sample_rate_hz'], daq['n_channels'])
+        else:
+            self._subscribe_topics(cmap)
+        pub = self.create_publisher
+        self.pub_gust = pub(GustChunk, topics.GUST.name, qos.publisher(topics.GUST))
+        self.pub_rec = pub(VibrometerRecord, topics.VIBROMETER_RECORDS.name, qos.publisher(topics.VIBROMETER_RECORDS))
+        self.pub_chan = pub(ChannelChunk, topics.TUNNEL_CHANNELS.name, qos.publisher(topics.TUNNEL_CHANNELS))
+        self.pub_stats = pub(IngestStatus, topics.INGEST_STATS.name, qos.publisher(topics.INGEST_STATS))
+        self.status = StatusReporter(self, self._progress, reason=f'waiting for data on {self.address}')
+        self.t_start, self.t_last_data, self.ended = time.monotonic(), None, False
+        self.bad_frames = 0
+        self.create_timer(0.01, self.step)
+        self.create_timer(1.0, self.publish_stats)
+        self.get_logger().info(f'ingest of {cmap.name} ({len(cmap.channels)} channels at '
+                               f'{daq["sample_rate_hz"]:g} Hz) from {self.address}')
+
+    def _subscribe_topics(self, cmap):
+        block = cmap.daq['block_topic']
+        self.streams = ChannelStreams(cmap.daq['n_channels'], [c.index for c in cmap.channels if c.topic or block])
+        if block:
+            self.address = f'topic {block}'
+            self.create_subscription(Float64MultiArray, block, self._on_block, qos.subscription(topics.WING_STATE))
+            return
+        self.address = 'topics ' + ', '.join(c.topic for c in cmap.channels)
+        for c in cmap.channels:
+            kind = STD_TYPES[c.type]
+            self.create_subscription(kind, c.topic, lambda m, k=c.index: self._on_sample(k, m),
+                                     qos.subscription(topics.WING_STATE))
+
+    def _on_sample(self, column, msg):
+        self.streams.add(column, msg.data)
+        self.t_last_data = time.monotonic()
+
+    def _on_block(self, msg):
+        data = np.asarray(msg.data, float).reshape(-1, self.cmap.daq['n_channels'])
+        for c in self.streams.channels:
+            self.streams.add(c, data[:, c])
+        self.streams.received -= len(self.streams.channels) - 1
+        self.t_last_data = time.monotonic()
+
+    # --- the loop ------------------------------------------------------------------------------
+    def step(self):
+        now = time.monotonic()
+        blocks = []
+        if self.udp is not None:
+            while self.udp.queue:
+                data, arrival = self.udp.queue.popleft()
+                try:
+                    self.assembler.add(decode(data), arrival)
+                except FrameError as exc:
+                    self.bad_frames += 1
+                    self._problem(f'datagram refused: {exc}')
+                    continue
+                self.t_last_data = arrival
+            blocks = self.assembler.release(now)
+        elif self.csv is not None:
+            try:
+                blocks = self.csv.poll()
+            except ValueError as exc:
+                self.status.set(State.FAULT, str(exc))
+                return
+            if blocks:
+                self.t_last_data = now
+        else:
+            blocks = self.streams.pop()
+        for first, volts in blocks:
+            self._publish(*self.core.feed(first, volts))
+        self._health(now)
+
+    def _health(self, now):
+        if self.t_last_data is None:
+            waited = now - self.t_start
+            if self.wait_timeout_s and waited > self.wait_timeout_s:
+                self.status.set(State.FAULT, f'no data on {self.address} for {self.wait_timeout_s:g} s')
+            return
+        if now - self.t_last_data > self.idle_end_s:
+            if not self.ended:   # the sender stopped: what is held goes out, the stream has ended
+                if self.udp is not None:
+                    for first, volts in self.assembler.release(now, flush=True):
+                        self._publish(*self.core.feed(first, volts))
+                self._publish(self.core.flush(), [])
+                self.ended = True
+                self.publish_stats()
+                self.status.set(State.IDLE, f'stream ended: no data on {self.address} for {self.idle_end_s:g} s; '
+                                            f'{self._counts()}')
+            return
+        self.ended = False
+        self.status.set(State.RUNNING, f'receiving from {self.address}')
+
+    def _counts(self):
+        a = self.assembler
+        if self.udp is not None:
+            return (f'{a.received} datagrams, {a.lost} lost, {a.duplicated} duplicated, {a.reordered} reordered, '
+                    f'{a.samples_lost} samples lost')
+        if self.csv is not None:
+            return f'{self.csv.rows} rows, {self.csv.lost} missing'
+        return f'{self.streams.received} messages'
+
+    def _problem(self, text):
+        self.assembler._problem(text)
+
+    def _progress(self):
+        return (self.core.next_index or 0) / self.core.fs, self.core.record_sequence - 1
+
+    # --- out -----------------------------------------------------------------------------------
+    def _publish(self, chunks, records):
+        for c in chunks:
+            stamp = split(c.first_sample_index / c.sample_rate_hz)
+            if c.kind == 'gust':
+                m = GustChunk()
+                m.header.stamp.sec, m.header.stamp.nanosec = stamp
+                m.header.frame_id = topics.FRAME_ID
+                m.sequence, m.first_sample_index, m.sample_rate_hz = c.sequence, c.first_sample_index, c.sample_rate_hz
+                m.reference_station_x_m, m.airspeed_mps = float(c.channel.station_x_m), float(c.airspeed_mps)
+                m.mode = 'measured'
+                m.angle_rad = c.values.tolist()
+                m.instantaneous_frequency_hz = [float('nan')] * c.values.size
+                self.pub_gust.publish(m)
+            else:
+                m = ChannelChunk()
+                m.header.stamp.sec, m.header.stamp.nanosec = stamp
+                m.header.frame_id = topics.FRAME_ID
+                ch = c.channel
+                m.sequence, m.channel, m.role, m.unit = c.sequence, ch.name, ch.role, ch.si_unit
+                m.scale, m.offset, m.si_factor, m.map_unit = float(ch.scale), float(ch.offset), float(ch.si_factor), ch.unit
+                m.first_sample_index, m.sample_rate_hz = c.first_sample_index, c.sample_rate_hz
+                m.values, m.n_lost = c.values.tolist(), c.n_lost
+                self.pub_chan.publish(m)
+        for rec in records:
+            self.pub_rec.publish(record_message(rec, self.core.record_sequence))
+            self.core.record_sequence += 1
+
+    def publish_stats(self):
+        a = self.assembler
+        m = IngestStatus()
+        m.header.stamp.sec, m.header.stamp.nanosec = split(self._progress()[0])
+        m.source, m.address = self.source, self.address
+        if self.udp is not None:
+            m.received, m.lost, m.duplicated, m.reordered = a.received, a.lost, a.duplicated, a.reordered
+            m.samples, m.samples_lost = a.samples, a.samples_lost
+            m.stream_rate_hz = float(a.stream_rate_hz)
+            m.clock_offset_s, m.clock_drift_ppm = a.clock
+            problems = list(a.problems)
+        elif self.csv is not None:
+            m.received, m.lost = self.csv.rows, self.csv.lost
+            m.samples, m.samples_lost = self.csv.rows + self.csv.lost, self.csv.lost
+            m.stream_rate_hz = float(self.cmap.daq['sample_rate_hz'])
+            problems = list(self.csv.problems)
+        else:
+            m.received, m.samples = self.streams.received, self.streams.next_index
+            m.stream_rate_hz = float('nan')
+            problems = []
+        m.declared_rate_hz = float(self.cmap.daq['sample_rate_hz'])
+        if self.bad_frames:
+            problems.append(f'{self.bad_frames} datagrams were not valid frames')
+        m.problems = problems or ['']
+        self.pub_stats.publish(m)
+
+    def destroy_node(self):
+        if self.udp is not None:
+            self.udp.close()
+        super().destroy_node()
+
+
+def main(args=None):
+    import sys
+    sys.exit(run_node(IngestNode, args))
+
+
+# --- ./rig ingest -------------------------------------------------------------------------------
+def add_arguments(parser):
+    parser.add_argument('--map', required=True, help='the channel map (docs/tunnel.md)')
+    parser.add_argument('--port', type=int, help='UDP port (default: the map\'s daq.port)')
+    parser.add_argument('--bind', help='UDP address (default: the map\'s daq.bind, 127.0.0.1)')
+    parser.add_argument('--csv', help='CSV file to follow (default: the map\'s daq.csv_path)')
+    parser.add_argument('--wait-timeout', type=float, default=0.0, help='FAULT after this long without data [s]; 0 = wait')
+    parser.add_argument('--domain-id', help='ROS_DOMAIN_ID to publish on')
+
+
+def run(args) -> int:
+    import os
+    if args.domain_id is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
+    ros = ['--ros-args', '-p', f'map:={args.map}', '-p', f'wait_timeout_s:={float(args.wait_timeout)}']
+    for key, value in (('port', args.port), ('bind', args.bind), ('csv_path', args.csv)):
+        if value is not None:
+            ros += ['-p', f'{key}:={value}']
+    return run_node(IngestNode, ['ingest', *ros])
+
+
+if __name__ == '__main__':
+    main()
