@@ -16,10 +16,12 @@ import time
 
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
+from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.node import declare_parameters, run_node
 from deltawing_contract.parameters import ParameterError
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.status import State
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float32, Float32MultiArray, Float64, Float64MultiArray
@@ -77,9 +79,12 @@ class DaqSimNode(Node):
         self.get_logger().info(self.status.reason + f', rate {self.rate:g}')
 
     def _readers(self):
-        if self.transport == 'udp':   # an ingest on this graph says it is up by its status topic
+        """How many ingests listen: by its status topic (UDP), by its subscriptions (topics; other
+        readers such as a recorder do not count, they would open the gate before the ingest)."""
+        if self.transport == 'udp':
             return self.count_publishers(topics.status_topic('ingest').name)
-        return min(pub.get_subscription_count() for pub, _ in self.pubs.values())
+        return min(sum(i.node_name == 'ingest' for i in self.get_subscriptions_info_by_topic(pub.topic_name))
+                   for pub, _ in self.pubs.values())
 
     def pump(self):
         if self.next_index >= self.n_total:
@@ -115,6 +120,9 @@ class DaqSimNode(Node):
         if self.transport == 'udp':
             for data in self.net.flush():
                 self.sock.sendto(data, self.target)
+        else:   # the ingest has every block before we say the stream ended
+            for pub, _ in self.pubs.values():
+                pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
         n = self.net
         self.status.set(State.IDLE, f'stream ended: {self.next_index} samples in {n.sequence} blocks; '
                                     f'{n.dropped} dropped, {n.duplicated} duplicated, {n.reordered} reordered')

@@ -22,10 +22,13 @@ import time
 import numpy as np
 from delta_wing_msgs.msg import ChannelChunk, GustChunk, IngestStatus, VibrometerRecord
 from deltawing_contract import qos, topics
+from deltawing_contract.limits import ACK_TIMEOUT_S
+from deltawing_contract.gate import StartGate
 from deltawing_contract.node import declare_parameters, run_node
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import split
 from deltawing_contract.status import State
+from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float32, Float32MultiArray, Float64, Float64MultiArray
 
@@ -105,6 +108,9 @@ class IngestNode(Node):
         self.pub_stats = pub(IngestStatus, topics.INGEST_STATS.name, qos.publisher(topics.INGEST_STATS))
         self.status = StatusReporter(self, self._progress, reason=f'waiting for data on {self.address}')
         self.t_start, self.t_last_data, self.ended = time.monotonic(), None, False
+        # the start gate: publish nothing before the launcher's readers (recorder, dashboard) listen
+        self.gate = StartGate(p['start_after_subscribers'], p['start_delay_s'])
+        self.held = []   # blocks taken while the gate was closed
         self.bad_frames = 0
         self.create_timer(0.01, self.step)
         self.create_timer(1.0, self.publish_stats)
@@ -138,6 +144,8 @@ class IngestNode(Node):
     # --- the loop ------------------------------------------------------------------------------
     def step(self):
         now = time.monotonic()
+        if self.csv is not None and not self.gate.is_open(self.pub_gust.get_subscription_count()):
+            return   # the file waits for us
         blocks = []
         if self.udp is not None:
             while self.udp.queue:
@@ -160,8 +168,12 @@ class IngestNode(Node):
                 self.t_last_data = now
         else:
             blocks = self.streams.pop()
-        for first, volts in blocks:
+        self.held += blocks
+        if not self.gate.is_open(self.pub_gust.get_subscription_count()):
+            return
+        for first, volts in self.held:
             self._publish(*self.core.feed(first, volts))
+        self.held = []
         self._health(now)
 
     def _health(self, now):
@@ -176,6 +188,7 @@ class IngestNode(Node):
                     for first, volts in self.assembler.release(now, flush=True):
                         self._publish(*self.core.feed(first, volts))
                 self._publish(self.core.flush(), [])
+                self._flush_readers()
                 self.ended = True
                 self.publish_stats()
                 self.status.set(State.IDLE, f'stream ended: no data on {self.address} for {self.idle_end_s:g} s; '
@@ -183,6 +196,13 @@ class IngestNode(Node):
             return
         self.ended = False
         self.status.set(State.RUNNING, f'receiving from {self.address}')
+
+    def _flush_readers(self):
+        """Every reader (recorder, dashboard) has all we published before we say the stream ended,
+        so the launcher may stop us then without losing what is in flight."""
+        for pub in (self.pub_gust, self.pub_rec, self.pub_chan):
+            if not pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
+                self.get_logger().warning(f'not every {pub.topic_name} reader acknowledged within {ACK_TIMEOUT_S:g} s')
 
     def _counts(self):
         a = self.assembler

@@ -173,6 +173,7 @@ NODES = {
         Param('csv_path', 'str', None, 'CSV file to follow (channel map daq.csv_path)'),
         _time('wait_timeout_s', 0.0, 'no data at all for this long: FAULT (0 = keep waiting)'),
         _time('idle_end_s', 1.0, 'no new data for this long after data: the stream ended (flush, IDLE)'),
+        *_GATE,
     ),
     'daq_sim': (
         Param('map', 'str', '', 'the channel map of the channels to emulate (docs/tunnel.md); required'),

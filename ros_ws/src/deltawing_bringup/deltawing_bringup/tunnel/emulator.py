@@ -96,17 +96,17 @@ class Datagrams:
         if u[0] < self.drop:
             self.dropped += 1
         elif u[1] < self.reorder and self.held is None:
-            self.held = data
-            self.reordered += 1
+            self.held = data   # goes out after the next datagram that is sent
             return out
         else:
             out.append(data)
             if u[2] < self.duplicate:
                 out.append(data)
                 self.duplicated += 1
-        if self.held is not None:
+        if self.held is not None and out:   # it arrives after a later one: reordered
             out.append(self.held)
             self.held = None
+            self.reordered += 1
         self.sent += len(out)
         return out
 
