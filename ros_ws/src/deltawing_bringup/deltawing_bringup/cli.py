@@ -41,6 +41,10 @@ COMMANDS = {
 }
 
 
+#: Commands that join a ROS graph and have no --domain-id of their own: main() adds it.
+DDS_COMMANDS = ('record', 'replay', 'publish-test', 'doctor')
+
+
 def _usage() -> str:
     width = max(len(n) for n in COMMANDS)
     lines = ['usage: rig COMMAND [options]', '', 'deltawing-rig: wind-tunnel aeroelastic rig emulation.',
@@ -66,6 +70,17 @@ def one_line(text) -> str:
     return '; '.join(part.strip() for part in str(text).splitlines() if part.strip()) or type(text).__name__
 
 
+def _domain(args):
+    """--domain-id (or $ROS_DOMAIN_ID), validated, into this process's environment (ValueError if bad)."""
+    if not hasattr(args, 'domain_id'):
+        return
+    from .ros_env import requested_domain_id
+    domain = requested_domain_id(args.domain_id)
+    if domain is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(domain)
+        args.domain_id = domain
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ('-h', '--help', 'help'):
@@ -83,10 +98,13 @@ def main(argv=None) -> int:
         return 1
     parser = _Parser(prog=f'rig {name}', description=text, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     module.add_arguments(parser)
+    if name in DDS_COMMANDS:
+        parser.add_argument('--domain-id', metavar='N', help='ROS_DOMAIN_ID, 0..101 (default: $ROS_DOMAIN_ID, else 0)')
     try:
         args = parser.parse_args(rest)
-    except UsageError as exc:
-        print(one_line(exc), file=sys.stderr)
+        _domain(args)
+    except (UsageError, ValueError) as exc:
+        print(one_line(exc if isinstance(exc, UsageError) else f'rig {name}: {exc}'), file=sys.stderr)
         return 2
     if os.environ.get('RIG_TRACEBACK') == '1':
         return int(module.run(args) or 0)

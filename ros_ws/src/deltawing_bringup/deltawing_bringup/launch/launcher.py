@@ -175,8 +175,21 @@ class Launcher:
             self.nodes.append(NodeProcess(spec, self.env, self.workdir, self.live, gate))
             say(f'started {spec.name} (pid {self.nodes[-1].proc.pid})')
             if spec.name == 'rerun_bridge' and spec.parameters.get('serve'):
-                grpc = f'rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{spec.parameters.get("grpc_port", 9876)}%2Fproxy'
-                say(f'dashboard: http://127.0.0.1:{spec.parameters.get("web_port", 9090)}/?url={grpc}')
+                self._relay_dashboard_url(self.nodes[-1])
+
+    def _relay_dashboard_url(self, bridge, timeout=20.0):
+        """Print the URL the bridge really serves (it may have moved to a free port): its own lines."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and bridge.poll() is None:
+            lines = [ln.strip() for ln in bridge.tail(40).splitlines() if ln.startswith('[rerun_bridge]')]
+            web = [ln for ln in lines if ln.startswith('[rerun_bridge] web:')]
+            if web:
+                for ln in lines:
+                    if 'taken' in ln or ln in web:
+                        say(f'dashboard{ln[len("[rerun_bridge]"):]}')
+                return
+            time.sleep(0.1)
+        say(f'dashboard: the bridge has not said its URL yet; see {bridge.log_path}')
 
     def check_processes(self):
         """Nodes and recorder that exited: each is a failure while the run goes on; the reason, or ''."""
