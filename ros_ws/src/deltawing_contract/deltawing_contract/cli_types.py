@@ -185,21 +185,22 @@ def output_file(suffix=None, name='output file'):
             raise OptionError(f'{text}: the file name must end in {suffix}')
         if os.path.isdir(text):
             raise OptionError(f'{text}: is a directory, a file name expected')
-        why = _probe_dir(os.path.dirname(os.path.abspath(text)))
-        if why:
-            raise OptionError(f'{text}: {why}')
-        return text
+        return _writable_parent(text)
     return _named(check, name)
+
+
+def _writable_parent(text):
+    why = _probe_dir(os.path.dirname(os.path.abspath(text)))
+    if why:
+        raise OptionError(f'{text}: {why}')
+    return text
 
 
 def new_output_dir(text):
     """A directory the command creates (a bag): it must not exist yet, its parent must be writable."""
     if os.path.exists(text):
         raise OptionError(f'{text}: exists already (give a new path)')
-    why = _probe_dir(os.path.dirname(os.path.abspath(text)))
-    if why:
-        raise OptionError(f'{text}: {why}')
-    return text
+    return _writable_parent(text)
 
 
 def bind_address(text):

@@ -102,6 +102,11 @@ def _show(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
+def config_option(parser, flag: str, key: str, kind, metavar: str, convert=None, extra: str = "") -> None:
+    """An option whose default and help come from plant.yaml's ``key`` (the one source of truth)."""
+    parser.add_argument(flag, type=kind, metavar=metavar, default=FromConfig(key, convert), help=key_help(key, extra))
+
+
 def key_help(key: str, extra: str = "") -> str:
     """Help text of an option from the plant.yaml schema: meaning, unit; the default is appended
     by argparse.ArgumentDefaultsHelpFormatter."""
@@ -251,6 +256,15 @@ def pyplot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
+
+
+def save_figure(fig, out: Path, name: str) -> list:
+    """Lay out, write out/NAME.png (110 dpi), close; [path]."""
+    fig.tight_layout()
+    p = Path(out) / f"{name}.png"
+    fig.savefig(p, dpi=110)
+    pyplot().close(fig)
+    return [p]
 
 
 def rms(x) -> float:

@@ -70,30 +70,19 @@ def plot(res: dict, out, name="harmonic", lin: dict | None = None) -> list:
     ax[1].set_xlabel("gust frequency (Hz)")
     ax[1].set_ylabel("3f / f amplitude")
     ax[1].legend()
-    fig.tight_layout()
-    p = out / f"{name}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return [p]
+    return common.save_figure(fig, out, name)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = ("The harmonic-gust branches and when they separate: docs/plant.md (sections "
                      "Results and 'When do the up and down branches separate?').")
     common.add_plant_arguments(parser)
-    F, h = common.FromConfig, common.key_help
-    parser.add_argument("--speed", type=common.T.airspeed, metavar="U", default=F("analyses.harmonic_speed_m_s"),
-                        help=h("analyses.harmonic_speed_m_s"))
-    parser.add_argument("--amplitude-deg", type=common.T.amplitude_deg, metavar="DEG",
-                        default=F("analyses.harmonic_amplitude_deg"),
-                        help=h("analyses.harmonic_amplitude_deg"))
-    parser.add_argument("--freqs", metavar="START:STOP:STEP", type=common.T.range_of("Hz", 0.0),
-                        default=F("analyses.harmonic_freqs_hz", common.range_text),
-                        help=h("analyses.harmonic_freqs_hz", "or a,b,c"))
-    parser.add_argument("--settle", type=common.T.float_in("s", 0.0), metavar="S", default=F("analyses.harmonic_settle_s"),
-                        help=h("analyses.harmonic_settle_s"))
-    parser.add_argument("--measure", type=common.T.seconds, metavar="S",
-                        default=F("analyses.harmonic_measure_s"), help=h("analyses.harmonic_measure_s"))
+    common.config_option(parser, "--speed", "analyses.harmonic_speed_m_s", common.T.airspeed, "U")
+    common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
+    common.config_option(parser, "--freqs", "analyses.harmonic_freqs_hz", common.T.range_of("Hz", 0.0),
+                         "START:STOP:STEP", convert=common.range_text, extra="or a,b,c")
+    common.config_option(parser, "--settle", "analyses.harmonic_settle_s", common.T.float_in("s", 0.0), "S")
+    common.config_option(parser, "--measure", "analyses.harmonic_measure_s", common.T.seconds, "S")
 
 
 @common.command("harmonic")

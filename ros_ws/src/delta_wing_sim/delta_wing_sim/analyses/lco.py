@@ -51,11 +51,7 @@ def plot(res: dict, out, name="lco") -> list:
     ax[1].set_xlim(0, 100)
     ax[1].set_xlabel("f (Hz)")
     ax[1].set_ylabel("|FFT| of w/h (window)")
-    fig.tight_layout()
-    p = out / f"{name}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return [p]
+    return common.save_figure(fig, out, name)
 
 
 def public(res: dict) -> dict:
@@ -65,16 +61,10 @@ def public(res: dict) -> dict:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "The limit cycle above flutter: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    F, h = common.FromConfig, common.key_help
-    parser.add_argument("--speed", type=common.T.airspeed, metavar="U", default=F("analyses.lco_speed_m_s"),
-                        help=h("analyses.lco_speed_m_s"))
-    parser.add_argument("--disturbance", type=common.T.finite_float, metavar="W_OVER_H",
-                        default=F("analyses.lco_disturbance_w_over_h"),
-                        help=h("analyses.lco_disturbance_w_over_h"))
-    parser.add_argument("--duration", type=common.T.seconds, metavar="S", default=F("analyses.lco_duration_s"),
-                        help=h("analyses.lco_duration_s"))
-    parser.add_argument("--window", type=common.T.seconds, metavar="S", default=F("analyses.lco_window_s"),
-                        help=h("analyses.lco_window_s"))
+    common.config_option(parser, "--speed", "analyses.lco_speed_m_s", common.T.airspeed, "U")
+    common.config_option(parser, "--disturbance", "analyses.lco_disturbance_w_over_h", common.T.finite_float, "W_OVER_H")
+    common.config_option(parser, "--duration", "analyses.lco_duration_s", common.T.seconds, "S")
+    common.config_option(parser, "--window", "analyses.lco_window_s", common.T.seconds, "S")
 
 
 @common.command("lco")

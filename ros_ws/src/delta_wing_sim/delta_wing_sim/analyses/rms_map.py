@@ -99,11 +99,7 @@ def plot(res: dict, out, name="rms_vs_speed") -> list:
     ax.set_ylabel("rms w/h")
     ax.set_title(f"rms w/h vs U, g0 = {res['amplitude_deg']} deg")
     ax.legend()
-    fig.tight_layout()
-    p = out / f"{name}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return [p]
+    return common.save_figure(fig, out, name)
 
 
 def write_csv(res: dict, path) -> None:
@@ -117,20 +113,13 @@ def write_csv(res: dict, path) -> None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "rms versus airspeed: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    F, h = common.FromConfig, common.key_help
-    parser.add_argument("--freqs", metavar="F1,F2,...", type=common.T.range_of("Hz", 0.0),
-                        default=F("analyses.rms_freqs_hz", common.list_text),
-                        help=h("analyses.rms_freqs_hz", "or START:STOP:STEP"))
-    parser.add_argument("--speeds", metavar="START:STOP:STEP", type=common.T.range_of("m/s", 0.0, True),
-                        default=F("analyses.rms_speeds_m_s", common.range_text),
-                        help=h("analyses.rms_speeds_m_s", "or a,b,c"))
-    parser.add_argument("--amplitude-deg", type=common.T.amplitude_deg, metavar="DEG",
-                        default=F("analyses.harmonic_amplitude_deg"),
-                        help=h("analyses.harmonic_amplitude_deg"))
-    parser.add_argument("--duration", type=common.T.seconds, metavar="S", default=F("analyses.rms_duration_s"),
-                        help=h("analyses.rms_duration_s"))
-    parser.add_argument("--window", type=common.T.seconds, metavar="S", default=F("analyses.rms_window_s"),
-                        help=h("analyses.rms_window_s"))
+    common.config_option(parser, "--freqs", "analyses.rms_freqs_hz", common.T.range_of("Hz", 0.0), "F1,F2,...",
+                         convert=common.list_text, extra="or START:STOP:STEP")
+    common.config_option(parser, "--speeds", "analyses.rms_speeds_m_s", common.T.range_of("m/s", 0.0, True),
+                         "START:STOP:STEP", convert=common.range_text, extra="or a,b,c")
+    common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
+    common.config_option(parser, "--duration", "analyses.rms_duration_s", common.T.seconds, "S")
+    common.config_option(parser, "--window", "analyses.rms_window_s", common.T.seconds, "S")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler (default: a local cluster)")
     parser.add_argument("--workers", type=common.T.positive_int, default=2, metavar="N",

@@ -81,11 +81,7 @@ def plot(res: dict, out, name=None) -> list:
     ax[1].plot(fr[:, 0], fr[:, 1], "o-", ms=3)
     ax[1].set_xlabel("f(t) (Hz)")
     ax[1].set_ylabel("averaged envelope amplitude w/h")
-    fig.tight_layout()
-    p = out / f"{name or 'sweep_' + res['direction']}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return [p]
+    return common.save_figure(fig, out, name or 'sweep_' + res['direction'])
 
 
 def public(res):
@@ -98,20 +94,13 @@ TAIL_S = 0.2   # the run continues this long after the sweep ends (sweep_respons
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "The sweep-gust response and its envelopes: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    F, h = common.FromConfig, common.key_help
-    parser.add_argument("--speed", type=common.T.airspeed, metavar="U", default=F("analyses.harmonic_speed_m_s"),
-                        help=h("analyses.harmonic_speed_m_s"))
+    common.config_option(parser, "--speed", "analyses.harmonic_speed_m_s", common.T.airspeed, "U")
     parser.add_argument("--direction", choices=("up", "down"), default="up",
                         help="sweep from f-low to f-high (up) or back (down)")
-    parser.add_argument("--amplitude-deg", type=common.T.amplitude_deg, metavar="DEG",
-                        default=F("analyses.harmonic_amplitude_deg"),
-                        help=h("analyses.harmonic_amplitude_deg"))
-    parser.add_argument("--duration", type=common.T.seconds, metavar="S", default=F("analyses.sweep_duration_s"),
-                        help=h("analyses.sweep_duration_s"))
-    parser.add_argument("--f-low", type=common.T.float_in("Hz", 0.0), metavar="HZ", default=F("analyses.sweep_f_low_hz"),
-                        help=h("analyses.sweep_f_low_hz"))
-    parser.add_argument("--f-high", type=common.T.hertz, metavar="HZ", default=F("analyses.sweep_f_high_hz"),
-                        help=h("analyses.sweep_f_high_hz"))
+    common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
+    common.config_option(parser, "--duration", "analyses.sweep_duration_s", common.T.seconds, "S")
+    common.config_option(parser, "--f-low", "analyses.sweep_f_low_hz", common.T.float_in("Hz", 0.0), "HZ")
+    common.config_option(parser, "--f-high", "analyses.sweep_f_high_hz", common.T.hertz, "HZ")
 
 
 @common.command("sweep")
