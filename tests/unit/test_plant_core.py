@@ -161,7 +161,7 @@ def test_edited_structure_yaml_changes_the_plant_and_rig_modes(tmp_path, monkeyp
     assert plant.model.params.mesh_divisions == 10
     parser = argparse.ArgumentParser()
     modes_report.add_arguments(parser)
-    assert modes_report.run(parser.parse_args(["--json", "--config", str(f)])) == 0
+    assert modes_report.run(parser.parse_args(["--json", "--structure", str(f)])) == 0
     rep = json.loads(capsys.readouterr().out)
     assert np.allclose(rep["frequencies_hz"], plant.model.frequencies_hz, rtol=1e-12)
     # the explicit argument of build_plant reads the same file

@@ -30,11 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      "docs/structure.md. The plant builds its structure from the same file.")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--plot", metavar="DIR", type=T.output_dir, help="write mode-shape PNGs into DIR")
-    parser.add_argument("--config", "--structure", dest="config", metavar="FILE", type=T.existing_file,
-                        help="a structure.yaml read in place of the shipped "
-                             "delta_wing_sim/config/structure.yaml (strictly: an unknown key or a "
-                             "bad value stops with file:line: key); keys it leaves out keep the "
-                             "shipped values. This command reads no plant.yaml")
+    from . import common
+    common.add_config_arguments(parser)   # --config plant.yaml (checked, as every analysis), --structure
     parser.add_argument("--no-cache", action="store_true", help="rebuild, ignore the disk cache")
     parser.add_argument("--convergence", action="store_true",
                         help="also study the stiffening ratio versus m_xy (about 30 s)")
@@ -210,8 +207,10 @@ def run(args: argparse.Namespace) -> int:
 
     from delta_wing_sim.structure.params import load_structure_params
 
+    from .common import load_config
     try:
-        params = load_structure_params(getattr(args, "config", None))
+        load_config(getattr(args, "config", None))   # checked like every analysis (the plate is --structure's)
+        params = load_structure_params(getattr(args, "structure", None))
     except SettingsError as exc:
         print(f"rig modes: {exc}", file=sys.stderr)
         return 2
