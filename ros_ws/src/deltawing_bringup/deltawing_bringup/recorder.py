@@ -3,12 +3,15 @@
 Like `ros2 bag record`: topics by name, --all, a regex, excludes; new topics are picked up as
 they appear. Each topic is subscribed with the reliability and durability its publishers offer
 (reliable + keep-all when they are reliable, so the recorder drops nothing it can keep up with),
-and the offered QoS profiles and type hash are stored in the bag. Log time = receive time,
-publish time = the publisher's send time (both from the middleware's message info).
+and the offered QoS profiles and type hash are stored in the bag. Log time = receive time and
+publish time = the publisher's send time (the middleware's message info); with --use-sim-time
+(batch runs) log time = the simulation clock (/clock) at receipt and publish time = receive time,
+so a batch run's bag lasts its simulated time and plays at tunnel pace (custom data time_base).
 Pause/resume: services ~/pause, ~/resume (std_srvs/Trigger). SIGINT/SIGTERM finalise the bag.
 """
 import re
 import signal
+import struct
 import time
 
 import rclpy
@@ -25,6 +28,14 @@ from deltawing_contract.lifetime import die_with_parent
 from .bag.writer import BagWriter
 
 DEFAULT_EXCLUDES = ('/rosout', '/parameter_events')
+CLOCK_TOPIC = '/clock'
+
+
+def clock_ns(cdr: bytes) -> int:
+    """The time of a serialized rosgraph_msgs/Clock (CDR: 4-byte encapsulation, int32 sec, uint32 nanosec)."""
+    order = '<' if cdr[1] & 1 else '>'
+    sec, nanosec = struct.unpack_from(order + 'iI', cdr, 4)
+    return sec * 1_000_000_000 + nanosec
 _INF = (2147483647, 4294967295)  # rosbag2's spelling of an infinite duration
 
 
@@ -82,9 +93,11 @@ class TopicFilter:
 class Recorder(Node):
     """Subscribes to wanted topics as they appear and writes every message to a BagWriter."""
 
-    def __init__(self, writer: BagWriter, wanted: TopicFilter, discovery_period_s=0.2):
+    def __init__(self, writer: BagWriter, wanted: TopicFilter, discovery_period_s=0.2, use_sim_time=False):
         super().__init__('recorder')
         self.writer = writer
+        self.use_sim_time = use_sim_time
+        self.sim_time_ns = None   # the latest /clock (use_sim_time: the log time of what arrives now)
         self.wanted = wanted
         self.paused = False
         self.received = 0
@@ -120,8 +133,12 @@ class Recorder(Node):
         if self.paused:
             return
         self.received += 1
-        self.writer.write(topic, data, log_time_ns=info['received_timestamp'],
-                          publish_time_ns=info['source_timestamp'],
+        log_time = info['received_timestamp']
+        if self.use_sim_time:   # as rosbag2 with use_sim_time: the simulation clock at receipt
+            if topic == CLOCK_TOPIC:
+                self.sim_time_ns = max(self.sim_time_ns or 0, clock_ns(data))
+            log_time = self.sim_time_ns or 0
+        self.writer.write(topic, data, log_time_ns=log_time, publish_time_ns=info['received_timestamp'],
                           sequence=info.get('publication_sequence_number') or 0)
 
     def _pause(self, request, response):
@@ -133,7 +150,7 @@ class Recorder(Node):
         return response
 
 
-def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None, args=None):
+def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None, args=None, use_sim_time=False):
     """Run a recorder until SIGINT/SIGTERM or duration_s, then finalise the bag. Returns count."""
     stop = {'flag': False}
 
@@ -145,7 +162,7 @@ def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None,
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _stop)
     writer = BagWriter(bag_dir, **(writer_kwargs or {}))
-    node = Recorder(writer, wanted)
+    node = Recorder(writer, wanted, use_sim_time=use_sim_time)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     end = None if duration_s is None else time.monotonic() + duration_s
@@ -182,6 +199,9 @@ def add_arguments(parser):
     parser.add_argument('--max-bag-size', type=int, help='split to a new file above this size [bytes]')
     parser.add_argument('--max-bag-duration', type=float, help='split to a new file after this long [s]')
     parser.add_argument('--duration', type=float, help='stop after this long [s] (default: until SIGINT/SIGTERM)')
+    parser.add_argument('--use-sim-time', action='store_true',
+                        help='log time = the latest /clock (simulation time) at receipt, as rosbag2 with use_sim_time; '
+                             'the receive time is kept as publish time (a batch run then plays at tunnel pace)')
     parser.add_argument('--meta', nargs='*', default=[], metavar='KEY=VALUE',
                         help='custom metadata (scenario, parameters, seeds); project version is added')
 
@@ -195,11 +215,12 @@ def run(args) -> int:
         return 2
     custom.setdefault('project_version', _project_version())
     custom.setdefault('recorded_by', 'rig record')
+    custom['time_base'] = 'simulation' if args.use_sim_time else 'receive'
     kwargs = dict(compression=args.compression, chunk_size=args.chunk_size,
                   split_size_bytes=args.max_bag_size, split_duration_s=args.max_bag_duration,
                   custom_data=custom)
     try:
-        n = record(args.output, wanted, duration_s=args.duration, writer_kwargs=kwargs)
+        n = record(args.output, wanted, duration_s=args.duration, writer_kwargs=kwargs, use_sim_time=args.use_sim_time)
     except FileExistsError as exc:
         print(f'rig record: {exc}', file=__import__('sys').stderr)
         return 2

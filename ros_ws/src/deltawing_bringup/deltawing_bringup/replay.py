@@ -22,6 +22,14 @@ from .bag.playlist import schedule
 from .bag.reader import BagError
 
 
+def time_base(contents) -> str:
+    """What the bag's log times are (recorder --use-sim-time: simulation time of a batch run)."""
+    base = contents.custom_data.get('time_base', 'receive')
+    if base == 'simulation':
+        return 'log times are simulation time (a batch run recorded on /clock): played at tunnel pace'
+    return 'log times are receive (wall-clock) times: played at the pace the run was recorded'
+
+
 def spin(overrides: dict, contents=None) -> int:
     """Run the replay node until the end of the bag (or SIGINT/SIGTERM); exit status.
 
@@ -53,7 +61,7 @@ def spin(overrides: dict, contents=None) -> int:
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         node.get_logger().info(f'replaying {len(node.items)} messages on {len(node.pubs)} topics from '
-                               f'{node.contents.path} at rate {node.rate:g}')
+                               f'{node.contents.path} at rate {node.rate:g}; {time_base(node.contents)}')
         while not stop['flag']:
             wait = node.step()
             if wait is None and node.opts['exit_at_end']:
@@ -99,6 +107,7 @@ def run(args) -> int:
         print(f'rig replay: not in {args.bag}: {", ".join(missing)}', file=sys.stderr)
     for p in contents.problems:
         print(f'rig replay: warning: {p}', file=sys.stderr)
+    print(f'rig replay: {time_base(contents)}', file=sys.stderr)
     opts = dict(bag=args.bag, rate=float(args.rate), loop=args.loop, start_offset_s=float(args.start_offset),
                 clock=args.clock, clock_rate_hz=float(args.clock_rate), start_after_subscribers=args.wait_for_subscribers,
                 gate_topic=args.gate_topic, exit_at_end=True)

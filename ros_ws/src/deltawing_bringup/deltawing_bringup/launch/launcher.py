@@ -89,6 +89,9 @@ class Launcher:
                  domain_fixed=None):
         self.scenario = scenario
         self.live = live or scenario.pacing == 'live'
+        # a batch run with the plant (the /clock source) is recorded in simulation time: its bag lasts
+        # what it simulated and plays at tunnel pace; live runs (and a batch run without /clock) in wall time
+        self.sim_time_log = not self.live and any(n.module == 'delta_wing_sim.node' for n in scenario.nodes)
         # batch mode runs far ahead of any service call: the gust stream holds at every timeline time
         # with a gust generator, so each action lands at its exact sample (live: as the clock allows)
         has_generator = any(n.module == 'gust_generator.node' for n in scenario.nodes)
@@ -132,7 +135,7 @@ class Launcher:
         log = open(self.recorder_log, 'w')
         self.recorder = subprocess.Popen(
             [sys.executable, '-m', 'deltawing_bringup.cli', 'record', '--all', '-o', self.record,
-             '--meta', *meta], env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+             *(['--use-sim-time'] if self.sim_time_log else []), '--meta', *meta], env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         first = os.path.join(self.record, f'{os.path.basename(os.path.normpath(self.record))}_0.mcap')
         end = time.monotonic() + 30
         while not os.path.exists(first):
