@@ -82,8 +82,9 @@ class DaqSimNode(Node):
         """How many ingests listen: by its status topic (UDP), by its subscriptions (topics; other
         readers such as a recorder do not count, they would open the gate before the ingest)."""
         if self.transport == 'udp':
-            return self.count_publishers(topics.status_topic('ingest').name)
-        return min(sum(i.node_name == 'ingest' for i in self.get_subscriptions_info_by_topic(pub.topic_name))
+            return self.count_publishers(topics.status_topic(self.p['gate_node'] or 'ingest').name)
+        node = self.p['gate_node']
+        return min(sum(not node or i.node_name == node for i in self.get_subscriptions_info_by_topic(pub.topic_name))
                    for pub, _ in self.pubs.values())
 
     def pump(self):

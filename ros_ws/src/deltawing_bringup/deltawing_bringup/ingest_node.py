@@ -144,7 +144,7 @@ class IngestNode(Node):
     # --- the loop ------------------------------------------------------------------------------
     def step(self):
         now = time.monotonic()
-        if self.csv is not None and not self.gate.is_open(self.pub_gust.get_subscription_count()):
+        if self.csv is not None and not self.gate.is_open(self._readers()):
             return   # the file waits for us
         blocks = []
         if self.udp is not None:
@@ -169,12 +169,16 @@ class IngestNode(Node):
         else:
             blocks = self.streams.pop()
         self.held += blocks
-        if not self.gate.is_open(self.pub_gust.get_subscription_count()):
+        if not self.gate.is_open(self._readers()):
             return
         for first, volts in self.held:
             self._publish(*self.core.feed(first, volts))
         self.held = []
         self._health(now)
+
+    def _readers(self):
+        """Readers matched on every output topic (the recorder subscribes topic by topic)."""
+        return min(pub.get_subscription_count() for pub in (self.pub_gust, self.pub_rec, self.pub_chan))
 
     def _health(self, now):
         if self.t_last_data is None:

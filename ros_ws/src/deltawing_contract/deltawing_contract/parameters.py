@@ -193,6 +193,7 @@ NODES = {
         Param('seed', 'int', 0, 'seed of drops, duplicates, reordering and noise', min=0, max=2**31 - 1),
         Param('float64', 'bool', False, 'send float64 samples (default float32, as most DAQ cards)'),
         *_GATE,
+        Param('gate_node', 'str', '', "the start gate counts only this node's readers (e.g. 'ingest'); '' = any"),
     ),
     'rerun_bridge': (
         Param('save', 'str', '', 'save the dashboard to this .rrd file'),

@@ -170,8 +170,8 @@ class Launcher:
                         'start_delay_s': 1.0 if self.record else 0.0}
             elif spec.module == 'deltawing_bringup.daq_sim':
                 # the emulated DAQ sends when the ingest is up (and the recorder has matched its topics)
-                gate = {'start_after_subscribers': int('ingest' in names),
-                        'start_delay_s': 1.5 if self.record else 0.5}
+                gate = {'start_after_subscribers': int('ingest' in names or bool(self.record)),
+                        'start_delay_s': 1.5 if self.record else 0.5, 'gate_node': 'ingest' if 'ingest' in names else ''}
             elif spec.module == 'delta_wing_sim.node':
                 # step only when the vibrometer and the recorder listen on /wing_state
                 gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge}
