@@ -30,6 +30,7 @@ COMMANDS = {
     'record': ('deltawing_bringup.recorder', 'record topics to a rosbag2/MCAP bag (like ros2 bag record)'),
     'bag': ('deltawing_bringup.bag_cli', 'bag info (topics, counts, QoS, gaps) and bag repair'),
     'replay': ('deltawing_bringup.replay', 'publish a bag on the rig topics with its timing and QoS (like ros2 bag play)'),
+    'modal': ('deltawing_bringup.modal', 'experimental modal analysis of a grid scan: H1, LSCF/LSFD, MAC vs the model'),
     'compare': ('deltawing_bringup.compare.cli', 'compare two runs: PSDs, peaks, rms ratios, coherence, shapes'),
     'import': ('deltawing_bringup.interchange.import_cli', 'CSV or UFF (dataset 58) vibrometer data -> a rig bag'),
     'export': ('deltawing_bringup.interchange.export_cli', 'a bag\'s vibrometer records -> UFF (datasets 2411 + 58)'),
