@@ -38,7 +38,8 @@ def read_run(bag) -> dict:
     """Arrays of the rig topics of a bag, plus missing topics, sequence gaps and damage reports."""
     c = load(bag, require_messages=True)
     out = {'bag': str(bag), 'problems': list(c.problems), 'topics': sorted(c.topics),
-           'missing_topics': [t for t in RIG_TOPICS if t not in c.topics], 'custom_data': c.custom_data}
+           'missing_topics': [t for t in RIG_TOPICS if t not in c.topics], 'custom_data': c.custom_data,
+           'holds': {t: {'type': i.type, 'messages': i.count} for t, i in sorted(c.topics.items())}}
     gust = {m.first_sample_index: m for _, m in c.decoded('/gust')}
     wing = {m.first_step_index: m for _, m in c.decoded('/wing_state')}
     records = [m for _, m in c.decoded('/vibrometer/records')]
@@ -135,7 +136,8 @@ def _plant_part(run, a):
     fc, rms_wh = rms_vs_frequency(f_inst, wh)
     k = int(np.argmax(rms_wh)) if rms_wh.size else None
     a['arrays'].update({'response_psd_f': fr, 'response_psd': pr, 'rms_f': fc, 'rms_w_over_h': rms_wh,
-                        'gust_aligned': _filled(g), 'w_dot_aligned': _filled(wd)})
+                        'gust_aligned': _filled(g), 'w_dot_aligned': _filled(wd),
+                        'gust_nan': np.where(lost, np.nan, g), 'w_dot_nan': wd})
     a['missing_samples']['aligned'] = int(np.count_nonzero(lost))
     a.update({
         'duration_s': n / fs,
@@ -172,6 +174,7 @@ def _vibrometer_part(run, a):
               'rms_velocity_mps': float(np.sqrt(p['sq'] / p['n'])) if p['n'] else float('nan')}
              for i, p in sorted(points.items())]
     a['vibration_shape'] = shape
+    a['vibration_shape_kind'] = _shape_kind(a, valid)
     a['vibrometer_rms_mps'] = float(np.sqrt(sum(p['sq'] for p in points.values()) /
                                             max(1, sum(p['n'] for p in points.values()))))
     # record-averaged velocity PSD (each record one Hann periodogram: the instrument's own
@@ -187,11 +190,47 @@ def _vibrometer_part(run, a):
               'vibrometer_sample_rate_hz': fsv, 'vibrometer_record_samples': int(n)})
 
 
+SWEEP_SPAN_HZ = 2.0   # a gust whose frequency spans more than this over the run is a sweep
+
+
+def _record_frequency(r):
+    """Dominant frequency of a record's reference channel [Hz] (None without a reference)."""
+    x = np.asarray(r.reference_angle_rad, float)
+    if x.size < 16 or not np.isfinite(x).all():
+        return None
+    f, p = signal.periodogram(x, float(r.sample_rate_hz), window='hann', detrend='constant')
+    return _peak(f, p)
+
+
+def _shape_kind(a, valid) -> dict:
+    """Whether the rms-per-point shape is an operating shape: only when the gust had one frequency
+    (a harmonic gust: the same dominant reference frequency in every record, or a /gust stream of
+    one frequency). Over a sweep the records of different points saw different gust frequencies,
+    so the rms shape mixes them: kind 'sweep', use the FRF operating deflection shapes (rig
+    compare / rig report: H1 per point at chosen frequencies) instead."""
+    span = a.get('gust_frequency_span_hz')
+    freqs = [f for f in (_record_frequency(r) for r in valid) if f is not None]
+    line = 1.0 / (len(valid[0].velocity_mps) / float(valid[0].sample_rate_hz))
+    ref_span = (max(freqs) - min(freqs)) if freqs else None
+    if (span is not None and span > SWEEP_SPAN_HZ) or (ref_span is not None and ref_span > 2 * line):
+        return {'kind': 'sweep', 'operating': False,
+                'note': 'rms per point over a gust of many frequencies (a sweep or broadband): the points were '
+                        'not measured at one gust frequency, so this is not an operating deflection shape '
+                        '(the operating shapes are the FRF ones, per frequency)',
+                'gust_frequency_span_hz': span, 'reference_frequency_span_hz': ref_span}
+    if span is None and ref_span is None:
+        return {'kind': 'unknown', 'operating': None,
+                'note': 'rms per point; the gust frequency is unknown (no reference, no /gust)'}
+    f0 = float(np.median(freqs)) if freqs else a.get('gust_psd_peak_hz')
+    return {'kind': 'operating', 'operating': True, 'frequency_hz': f0,
+            'note': f'rms per point at one gust frequency ({f0:.2f} Hz): an operating shape (magnitude only)'}
+
+
 def analyse_run(run) -> dict:
     """Scalars (JSON-ready) and, under 'arrays', the spectra and curves for plots and comparison."""
     a = {'bag': run['bag'], 'custom_data': dict(run.get('custom_data', {})), 'missing_topics': run['missing_topics'], 'sequence_gaps': run['sequence_gaps'],
          'problems': run['problems'], 'skipped': [], 'arrays': {}, 'rate_change': run.get('rate_change', {}),
-         'missing_samples': {}}
+         'missing_samples': {}, 'holds': run.get('holds', {})}
     if 'gust_rad' in run:
         fs, g = run['fs'], run['gust_rad']
         a['missing_samples']['gust'] = int(np.count_nonzero(~np.isfinite(g)))
@@ -205,6 +244,12 @@ def analyse_run(run) -> dict:
                   'gust_duration_s': g.size / fs,
                   'gust_rms_deg': float(np.rad2deg(np.sqrt(np.nanmean(g ** 2)))),
                   'gust_psd_peak_hz': _peak(fg, pg)})
+        fi = run.get('gust_freq_hz')
+        if fi is None or not np.isfinite(fi).any():
+            fi = frequency_track_hz(_filled(g), fs)
+        fi = np.asarray(fi, float)[np.isfinite(fi)]
+        if fi.size:
+            a['gust_frequency_span_hz'] = float(np.percentile(fi, 95) - np.percentile(fi, 5))
     else:
         a['skipped'].append('gust PSD, sweep periods (no /gust)')
     if 'gust_rad' in run and 'w_over_h' in run:

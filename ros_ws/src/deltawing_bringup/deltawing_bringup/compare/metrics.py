@@ -7,6 +7,7 @@ import numpy as np
 from scipy import signal
 
 from ..run_analysis import scalars
+from . import frf
 
 SAME_GUST_RTOL = 0.01   # the two gust records agree to 1% rms: "the same gust" (coherence of responses)
 COHERENCE_BAND_HZ = (1.0, 40.0)   # the RSC sweep's gust band (rig brief: 0 -> 40 Hz)
@@ -23,9 +24,11 @@ def _peak_diff(sa, sb, key, res_key=None, res=None):
     a, b = sa.get(key), sb.get(key)
     if a is None or b is None:
         return None
-    r = res if res is not None else max(sa.get(res_key) or 0.0, sb.get(res_key) or 0.0)
+    ra, rb = (res, res) if res is not None else (sa.get(res_key), sb.get(res_key))
+    r = res if res is not None else max(ra or 0.0, rb or 0.0)
     d = float(b - a)
-    return {'a': a, 'b': b, 'difference': d, 'resolution_hz': r, 'shift_lines': d / r if r else None,
+    return {'a': a, 'b': b, 'difference': d, 'resolution_hz': r, 'resolution_a_hz': ra, 'resolution_b_hz': rb,
+            'shift_lines': d / r if r else None,
             'resolved': bool(abs(d) > r) if r else None}
 
 
@@ -47,9 +50,9 @@ def _coherence(x, y, fs, nperseg):
     return f, c, float(np.mean(c[band])) if band.any() else None
 
 
-def _gust_resolution(xa, xb) -> float:
-    """The coarser gust-PSD line spacing of the two runs (0 where a run has no gust PSD)."""
-    return max(float(np.diff(x['gust_psd_f'][:2])[0]) if 'gust_psd_f' in x else 0.0 for x in (xa, xb))
+def _gust_resolution(x) -> float | None:
+    """The gust-PSD line spacing of a run (None without a gust PSD)."""
+    return float(np.diff(x['gust_psd_f'][:2])[0]) if 'gust_psd_f' in x else None
 
 
 def peak_differences(sa, sb, xa, xb) -> dict:
@@ -57,25 +60,27 @@ def peak_differences(sa, sb, xa, xb) -> dict:
     return {
         'response_psd_peak_hz': _peak_diff(sa, sb, 'response_psd_peak_hz', 'response_psd_resolution_hz'),
         'resonance_frequency_hz': _peak_diff(sa, sb, 'resonance_frequency_hz', 'rms_bin_hz'),
-        'gust_psd_peak_hz': _peak_diff(sa, sb, 'gust_psd_peak_hz', res=_gust_resolution(xa, xb)),
+        'gust_psd_peak_hz': _peak_diff({**sa, 'gust_res': _gust_resolution(xa)}, {**sb, 'gust_res': _gust_resolution(xb)},
+                                       'gust_psd_peak_hz', 'gust_res'),
         'vibrometer_psd_peak_hz': _peak_diff(sa, sb, 'vibrometer_psd_peak_hz', 'vibrometer_psd_resolution_hz'),
     }
 
 
-def shape_difference(sa, sb) -> dict | None:
-    """The vibration shapes point by point (scan points both runs have), None without common points."""
-    shapes_a = {p['index']: p for p in sa.get('vibration_shape', [])}
-    shapes_b = {p['index']: p for p in sb.get('vibration_shape', [])}
-    common = sorted(set(shapes_a) & set(shapes_b))
-    if not common:
+def shape_difference(sa, sb, tolerance_m=frf.MATCH_TOLERANCE_M) -> dict | None:
+    """The rms shapes point by point, points matched as frf.match_points does (scan_point_id, then
+    nearest position within tolerance_m); None when a run has no shape."""
+    pa, pb = sa.get('vibration_shape', []), sb.get('vibration_shape', [])
+    if not pa or not pb:
         return None
-    ra = np.array([shapes_a[i]['rms_velocity_mps'] for i in common])
-    rb = np.array([shapes_b[i]['rms_velocity_mps'] for i in common])
-    return {'points_compared': len(common),
-            'only_in_a': sorted(set(shapes_a) - set(shapes_b)),
-            'only_in_b': sorted(set(shapes_b) - set(shapes_a)),
-            'rms_ratio_b_over_a': (rb / ra).tolist(),
-            'max_abs_difference_mps': float(np.max(np.abs(rb - ra)))}
+    m = frf.match_points(pa, pb, tolerance_m)
+    ra = np.array([pa[i]['rms_velocity_mps'] for i, *_ in m['pairs']])
+    rb = np.array([pb[j]['rms_velocity_mps'] for _, j, *_ in m['pairs']])
+    return {'points_compared': len(m['pairs']), 'tolerance_m': tolerance_m,
+            'pairs': [{'a': pa[i]['id'], 'b': pb[j]['id'], 'matched_by': how, 'distance_m': dist}
+                      for i, j, how, dist in m['pairs']],
+            'only_in_a': m['unmatched_a'], 'only_in_b': m['unmatched_b'],
+            'rms_ratio_b_over_a': (rb / ra).tolist() if ra.size else [],
+            'max_abs_difference_mps': float(np.max(np.abs(rb - ra))) if ra.size else None}
 
 
 def coherences(A, B, sa, sb) -> tuple[dict, dict]:
@@ -109,8 +114,43 @@ def coherences(A, B, sa, sb) -> tuple[dict, dict]:
     return coh, curves
 
 
-def compare_runs(A, B) -> tuple[dict, dict]:
-    """Metrics of two analyse_run results (JSON-ready) and the curves for the plots."""
+def frf_section(pa, pb, tolerance_m=frf.MATCH_TOLERANCE_M, ods_hz=None) -> dict:
+    """Per point H1/H2/coherence summaries (peaks, damping, resolution) of both runs, the
+    matched pairs, the unmatched points, and the operating deflection shapes at ods_hz (default:
+    the response peaks of A, else of B; the same frequencies for both runs)."""
+    sa = [frf.point_summary(p) for p in pa]
+    sb = [frf.point_summary(p) for p in pb]
+    match = frf.match_points(pa, pb, tolerance_m)
+    if ods_hz:
+        freqs, source = [float(f) for f in ods_hz], 'given (--ods-hz)'
+    else:
+        freqs, source = frf.response_peaks(pa), 'response peaks of A (point-averaged velocity auto-spectrum)'
+        if not freqs:
+            freqs, source = frf.response_peaks(pb), 'response peaks of B (point-averaged velocity auto-spectrum)'
+    return {'tolerance_m': tolerance_m,
+            'points': {'a': sa, 'b': sb},
+            'resolution_hz': {'a': sorted({p['resolution_hz'] for p in sa if p['resolution_hz']}),
+                              'b': sorted({p['resolution_hz'] for p in sb if p['resolution_hz']})},
+            'matched': frf.compare_points(pa, pb, match, sa, sb),
+            'unmatched': {'a': match['unmatched_a'], 'b': match['unmatched_b']},
+            'ods': {'frequencies_hz': freqs, 'source': source, 'a': frf.ods(pa, freqs), 'b': frf.ods(pb, freqs)}}
+
+
+def comparable(A, B, shape) -> list[str]:
+    """What the two runs both hold with data: gust, plant response, vibrometer points matched."""
+    out = []
+    if 'gust' in A['arrays'] and 'gust' in B['arrays']:
+        out.append('gust (/gust)')
+    if 'w_dot_aligned' in A['arrays'] and 'w_dot_aligned' in B['arrays']:
+        out.append('plant response (/wing_state)')
+    if shape and shape['points_compared']:
+        out.append(f'vibrometer records ({shape["points_compared"]} matched points)')
+    return out
+
+
+def compare_runs(A, B, pa=None, pb=None, tolerance_m=frf.MATCH_TOLERANCE_M, ods_hz=None) -> tuple[dict, dict]:
+    """Metrics of two analyse_run results (JSON-ready) and the curves for the plots; pa, pb:
+    frf.point_frfs of the two runs (the FRF section and point matching)."""
     sa, sb = scalars(A), scalars(B)
     xa, xb = A['arrays'], B['arrays']
     d = peak_differences(sa, sb, xa, xb)
@@ -119,7 +159,7 @@ def compare_runs(A, B) -> tuple[dict, dict]:
     d['psd_max_relative_difference'] = {
         name: _psd_diff(xa.get(f'{key}_f'), xa.get(key), xb.get(f'{key}_f'), xb.get(key))
         for name, key in PSD_KEYS if f'{key}_f' in xa and f'{key}_f' in xb}
-    shape = shape_difference(sa, sb)
+    shape = shape_difference(sa, sb, tolerance_m)
     if shape is not None:
         d['vibration_shape'] = shape
     d['coherence'], curves = coherences(A, B, sa, sb)
@@ -129,7 +169,10 @@ def compare_runs(A, B) -> tuple[dict, dict]:
                'problems': {'a': sa['problems'], 'b': sb['problems']},
                'recorded_with': {'a': A.get('custom_data', {}), 'b': B.get('custom_data', {})},
                'differences': d}
-    metrics['identical'] = identical(d)
+    section = frf_section(pa or [], pb or [], tolerance_m, ods_hz)
+    metrics['frf'] = section
+    metrics['comparable'] = comparable(A, B, d.get('vibration_shape'))
+    metrics['identical'] = bool(metrics['comparable']) and identical(d) and not any(section['unmatched'].values())
     return metrics, curves
 
 
