@@ -151,3 +151,19 @@ def test_a_good_scenario_passes_validation(tmp_path):
     from deltawing_bringup.launch.validate import validate
     checked = validate(load(_scenario(tmp_path)))
     assert checked['delta_wing_sim']['airspeed_mps'] == 20.0 and checked['vibrometer']['scan_mode'] == 'single'
+
+
+def test_set_of_one_airspeed_sets_the_tunnels_airspeed():
+    """Issue 13 must-show: `--set delta_wing_sim.airspeed_mps=30` (an integer) runs the rig at 30 m/s:
+    the plant and the generator get 30.0 (the airspeed is one setting), checked like the file's."""
+    import os
+
+    from deltawing_bringup.launch.launcher import _apply_overrides
+    from deltawing_bringup.launch.scenario import load
+    from deltawing_bringup.launch.validate import validate
+    top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    sc = load(os.path.join(top, 'ros_ws/src/deltawing_bringup/scenarios/tunnel_20ms_rsc_sweep.yaml'))
+    _apply_overrides(sc, ['delta_wing_sim.airspeed_mps=30'])
+    checked = validate(sc)
+    assert checked['delta_wing_sim']['airspeed_mps'] == checked['gust_generator']['airspeed_mps'] == 30.0
+    assert isinstance(checked['delta_wing_sim']['airspeed_mps'], float)
