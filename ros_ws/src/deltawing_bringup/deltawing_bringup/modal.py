@@ -517,7 +517,8 @@ def run(args) -> int:
         print(json.dumps(out))
         return 0
     fr = out['frf']
-    print(f'{out["scan_points"]} scan points, {min(out["records_per_point"])}-{max(out["records_per_point"])} records '
+    lo, hi = min(out['records_per_point']), max(out['records_per_point'])
+    print(f'{out["scan_points"]} scan points, {lo if lo == hi else f"{lo}-{hi}"} records '
           f'each, U = {out["airspeed_mps"]} m/s; H1 at {fr["resolution_hz"]:.3f} Hz lines, {fr["window"]} window, '
           f'>= {fr["averages_per_point_min"]} averages, mean coherence {fr["coherence_mean_in_band"]:.3f} '
           f'in {out["identification"]["band_hz"][0]:g}-{out["identification"]["band_hz"][1]:g} Hz')

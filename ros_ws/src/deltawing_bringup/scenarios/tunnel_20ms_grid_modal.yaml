@@ -6,7 +6,7 @@
 #   ./rig launch ros_ws/src/deltawing_bringup/scenarios/tunnel_20ms_grid_modal.yaml --record out/modal/bag
 #   ./rig modal out/modal/bag --plot out/modal
 name: tunnel-20ms-grid-modal
-description: tunnel modal test, U = 20 m/s, Dryden gust 0.006 m/s rms, vibrometer grid, 8 scan passes
+description: tunnel modal test, U = 20 m/s, Dryden gust 0.006 m/s rms, vibrometer grid, 8 records per point
 pacing: batch
 stop_when: end_of_stream
 nodes:
@@ -27,9 +27,11 @@ nodes:
       window_samples: 4096
       # 8 scan passes: a pass is 21 points x (600 samples + 0.1 s move = 626 samples) / 256 Hz
       # = 51.35 s (vibrometer.yaml), so 8 passes = 410.8 s give 8 records (averages of H1) per
-      # point (assumption: enough for a coherence near 0.95 at 0.43 Hz lines); 412 s leaves the
-      # last record whole.
-      duration_s: 412.0
+      # point (assumption: enough for a mean coherence above 0.98 at 0.43 Hz lines). The
+      # instrument starts with its first whole record (record 0, the first point of pass 1, is
+      # not whole in a launch: vibrometer.instrument), so 414 s lets that point take its 8th
+      # record at the start of a ninth pass (record 168 ends at 413.2 s).
+      duration_s: 414.0
   delta_wing_sim:
     parameters:
       airspeed_mps: 20.0        # must equal the generator's (one gust sample per dx/U step)
