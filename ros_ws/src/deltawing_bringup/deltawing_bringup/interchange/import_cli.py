@@ -1,15 +1,19 @@
-"""`./rig import --csv FILE [--csv FILE2] | --uff FILE  -o BAG [--mapping YAML] [--column K=NAME] [--unit K=U]`.
+"""`./rig import --csv FILE [--csv FILE2] | --uff FILE  -o BAG [--mapping YAML] [--column K=NAME] [--unit K=U]
+[--calibration K=FACTOR]`.
 
 Writes a rig bag (/vibrometer/records, and /gust where the input has one) with BagWriter: the
 same rosbag2/MCAP format as recorded bags, so report, compare and replay take it as they take a
-run. Column and unit mapping: interchange/mapping.py (defaults, YAML, then the command line).
+run. Units come from the file (mapping.resolve: --unit only fills what the file does not say and
+may not contradict it); the bag's metadata (custom_data) says where each unit and rate came from:
+`units_and_rates` (one line per quantity: the file's dataset/header, or the option), `options`
+(the --unit/--column/--calibration/--sample-rate given) and `mapping` (the YAML, or none).
 """
 import os
 import sys
 
 from deltawing_contract import cli_types as T
 
-from .mapping import MappingError, build
+from .mapping import MappingError, UnitError, build
 
 
 def add_arguments(parser):
@@ -21,9 +25,14 @@ def add_arguments(parser):
     parser.add_argument('--column', action='append', default=[], metavar='KEY=NAME',
                         help='column of a quantity: time, velocity, reference, record, point, point_index, x, y, gust')
     parser.add_argument('--unit', action='append', default=[], metavar='KEY=UNIT',
-                        help='unit of time (s, ms), velocity (m/s, mm/s, um/s, in/s), reference/gust (rad, deg), length (m, mm, in)')
-    parser.add_argument('--sample-rate', type=T.hertz, help='sample rate [Hz] when there is no time column')
-    parser.add_argument('--record-samples', type=T.positive_int, help='split continuous data into records of N samples')
+                        help='unit the file does not state (one it states and this contradicts is refused): time (s, ms), '
+                             'velocity (m/s, mm/s, um/s, in/s, V), reference/gust (rad, deg, V), length (m, mm, in)')
+    parser.add_argument('--calibration', action='append', default=[], metavar='KEY=FACTOR',
+                        help='calibration of a channel in volts: reference=2.0deg/V, gust=0.5deg/V, velocity=5mm/s/V')
+    parser.add_argument('--sample-rate', type=T.hertz,
+                        help='exact sample rate [Hz] when the file declares none (checked against its time stamps)')
+    parser.add_argument('--record-samples', type=T.positive_int,
+                        help='split records every N samples (default: 600 for one continuous point, else per point)')
     parser.add_argument('--airspeed', type=T.airspeed, help='airspeed of the gust record [m/s]')
 
 
@@ -31,7 +40,7 @@ def run(args) -> int:
     from ..bag.reader import BagError
     from .rigdata import to_bag
     try:   # the mapping is the command line's (columns, units, rates): a refusal is exit 2
-        m = build(args.mapping, args.column, args.unit, sample_rate_hz=args.sample_rate,
+        m = build(args.mapping, args.column, args.unit, args.calibration, sample_rate_hz=args.sample_rate,
                   record_samples=args.record_samples, airspeed_mps=args.airspeed)
     except MappingError as exc:
         print(f'rig import: {exc}', file=sys.stderr)
@@ -39,15 +48,17 @@ def run(args) -> int:
     try:
         if os.path.exists(args.output):
             raise MappingError(f'{args.output} exists already; not overwriting')
-        records, gust, sources = [], None, []
+        records, gust, sources, notes = [], None, [], []
         if args.uff:
             from .uff_io import read_uff
-            records, gust = read_uff(args.uff, m)
+            records, gust = read_uff(args.uff, m, notes)
             sources = [args.uff]
         else:
             from .csv_import import read_csv
             for path in args.csv:
-                r, g = read_csv(path, m)
+                mine = []
+                r, g = read_csv(path, m, mine)
+                notes += [f'{os.path.basename(path)}: {n}' for n in mine]
                 records += r
                 if g is not None:
                     if gust is not None:
@@ -56,11 +67,20 @@ def run(args) -> int:
                 sources.append(path)
         if not records and gust is None:
             raise MappingError(f'{", ".join(sources)}: nothing to import')
+        options = ' '.join([*(f'--unit {u}' for u in args.unit), *(f'--column {c}' for c in args.column),
+                            *(f'--calibration {c}' for c in args.calibration),
+                            *([f'--sample-rate {args.sample_rate!r}'] if args.sample_rate else [])])
         counts = to_bag(args.output, records, gust, custom_data={
             'imported_from': ', '.join(os.path.abspath(s) for s in sources), 'recorded_by': 'rig import',
-            'mapping': args.mapping or 'defaults'})
+            'mapping': os.path.abspath(args.mapping) if args.mapping else 'none',
+            'options': options or 'none', 'units_and_rates': '; '.join(notes)})
+    except UnitError as exc:   # units undetermined or contradicted: the user must name them (exit 2)
+        print(f'rig import: {exc}', file=sys.stderr)
+        return 2
     except (MappingError, BagError, FileExistsError) as exc:
         print(f'rig import: {exc}', file=sys.stderr)
         return 1
     print(f'imported {", ".join(f"{n} messages on {t}" for t, n in counts.items())} into {args.output}')
+    for n in notes:
+        print(f'  {n}')
     return 0

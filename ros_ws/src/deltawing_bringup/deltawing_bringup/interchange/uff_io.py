@@ -22,7 +22,7 @@ import os
 
 import numpy as np
 
-from .mapping import MappingError, scale
+from .mapping import UNIT_TABLE, MappingError, parse_unit, resolve
 from .rigdata import STATUS_INVALIDATED, STATUS_VALID, Record
 
 VELOCITY = 11            # UFF specific data type: velocity
@@ -45,17 +45,32 @@ def _dir_vector(code):
     return tuple(v)
 
 
-def _rate(s):
-    """1 / abscissa_inc, or the exact rate our export keeps in id3 when it agrees with it."""
-    fs = 1.0 / float(s['abscissa_inc'])
+def _rate(s, time_factor=1.0, path='', notes=None):
+    """The exact rate our export keeps in id3 when it agrees with abscissa_inc, else 1 / abscissa_inc
+    snapped to the one whole rate within the increment's printed precision (E13.5: 6 digits,
+    +-5e-6), else 1 / abscissa_inc as declared."""
+    inc = float(s['abscissa_inc']) * time_factor
+    if not inc > 0:
+        raise MappingError(f'{path}: dataset 58 with abscissa increment {s["abscissa_inc"]!r}: no sample rate')
+    fs = 1.0 / inc
     words = str(s.get('id3', '')).split()
+    how = None
     if len(words) == 2 and words[0] == 'sample_rate_hz':
         try:
             exact = float(words[1])
         except ValueError:
-            return fs
-        if abs(exact - fs) <= 1e-9 * fs:
-            return exact
+            exact = None
+        if exact is not None and abs(exact - fs) <= 1e-5 * fs:
+            fs, how = exact, f'sample rate {exact!r} Hz (58 id3, agrees with the abscissa increment)'
+    if how is None:
+        lo, hi = fs * (1 - 5e-6), fs * (1 + 5e-6)
+        ints = range(int(np.ceil(lo)), int(np.floor(hi)) + 1)
+        if len(ints) == 1:
+            fs, how = float(ints[0]), f'sample rate {ints[0]} Hz (58 abscissa increment {inc:.6g} s, 6 digits)'
+        else:
+            how = f'sample rate {fs!r} Hz (58 abscissa increment {inc:.6g} s as declared)'
+    if notes is not None and how not in notes:
+        notes.append(how)
     return fs
 
 
@@ -131,10 +146,52 @@ def export_uff(records, gust, path):
     return len(sets)
 
 
-def read_uff(path, m):
-    """(records, gust or None) of a UFF file: geometry from 2411 or 15, time responses from 58."""
+#: dataset 164 units codes -> length unit (every system's time unit is the second)
+UNITS_CODES = {1: ('m', 'SI'), 2: ('ft', 'BG'), 3: ('m', 'MG'), 4: ('ft', 'BA'), 5: ('mm', 'MM'), 6: ('cm', 'CM'),
+               7: ('in', 'IN'), 8: ('mm', 'GM')}
+
+
+def _label(s, axis):
+    text = str(s.get(f'{axis}_axis_units_lab', '') or '').strip()
+    return '' if text.upper() == 'NONE' else text
+
+
+def _length_164(path, s):
+    """(unit, where) pairs dataset 164 says for length: the units code's and its factor's.
+
+    164's factors convert file units to SI by division (mm: 1000); the inverse (mm: 0.001) is read
+    too, as writers differ. A user-defined system (code 9) is its factor alone."""
+    code, f = int(s.get('units_code', 0) or 0), float(s.get('length', 0) or 0)
+    where = f'dataset 164 units code {code}'
+    by_factor = None
+    if f > 0:
+        for u, (kind, si) in UNIT_TABLE.items():
+            if kind == 'length' and (abs(f * si - 1) < 1e-6 or abs(f - si) < 1e-9 * max(si, 1)):
+                by_factor = u
+                break
+    out = []
+    if code in UNITS_CODES:
+        out.append((UNITS_CODES[code][0], f'{where} ({UNITS_CODES[code][1]})'))
+        if by_factor is not None and by_factor != UNITS_CODES[code][0] and abs(f - 1) > 1e-12:
+            out.append((by_factor, f'dataset 164 length factor {f:g}'))
+    elif code == 9 and by_factor is not None:
+        out.append((by_factor, f'dataset 164 user-defined, length factor {f:g}'))
+    elif code == 9:
+        raise MappingError(f'{path}: dataset 164 is user-defined with length factor {f:g}, which is no length unit '
+                           f'this import knows (m, mm, cm, in, ft)')
+    return out
+
+
+def read_uff(path, m, notes=None):
+    """(records, gust or None) of a UFF file: geometry from 2411 or 15, time responses from 58.
+
+    Units from the file: dataset 164 for lengths (geometry; a velocity without its own label is
+    length/s), each dataset 58's ordinate and abscissa unit labels; a unit the file does not give
+    comes from the mapping (--unit) and one that contradicts the file is refused (mapping.resolve).
+    Provenance lines (units, rates) are appended to notes."""
     import pyuff
     from .rigdata import Gust
+    notes = [] if notes is None else notes
     if not os.path.isfile(path):
         raise MappingError(f'{path}: no such file')
     try:
@@ -145,10 +202,15 @@ def read_uff(path, m):
         raise MappingError(f'{path}: not a readable UFF file: {type(exc).__name__}: {exc}') from None
     if isinstance(sets, dict):
         sets = [sets]
-    L = scale(m, 'length')
+    units164 = [s for s in sets if s.get('type') == 164]
+    length_found = []
+    for s in units164:
+        length_found += _length_164(path, s)
     geometry = {}
-    for s in sets:
-        if s.get('type') in (2411, 15):
+    geo_sets = [s for s in sets if s.get('type') in (2411, 15)]
+    if geo_sets:
+        L = resolve(m, 'length', length_found, path, 'geometry (dataset 2411/15)', notes)
+        for s in geo_sets:
             for n, x, y, z in zip(s['node_nums'], s['x'], s['y'], s['z']):
                 geometry[int(n)] = (float(x) * L, float(y) * L, float(z) * L)
     vel, ref, gust = [], {}, None
@@ -157,25 +219,47 @@ def read_uff(path, m):
         if s.get('type') != 58 or int(s.get('func_type', 0)) != 1:
             continue
         name = str(s.get('rsp_ent_name', '')).strip()
+        kind = UNIT_TABLE.get(parse_unit(_label(s, 'ordinate')), (None,))[0]
         if name == uname['gust_name']:
             gust = s
         elif name == uname['reference_name']:
             ref[(int(s['rsp_node']), int(s['load_case_id']))] = s
-        elif int(s.get('ordinate_spec_data_type', 0)) == VELOCITY:
+        elif int(s.get('ordinate_spec_data_type', 0)) == VELOCITY or (
+                int(s.get('ordinate_spec_data_type', 0)) in (0, 1) and kind == 'velocity'):
             vel.append(s)
     if not vel and gust is None:
         raise MappingError(f'{path}: no dataset 58 time response with a velocity ordinate (type {VELOCITY}) '
                            f'or named {uname["gust_name"]!r}; dataset types in the file: {sorted(set(types)) or "none"}')
+
+    def ordinate(s, key, what):
+        lab = _label(s, 'ordinate')
+        found = [(parse_unit(lab) or ('?' + lab), f'58 ordinate units label {lab!r}')] if lab else []
+        if found and found[0][0].startswith('?'):
+            raise MappingError(f'{path}: {what}: ordinate units label {lab!r} is no unit of {key} this import knows')
+        if key == 'velocity':
+            for u, where in length_found:   # a velocity is in the file's length unit per second
+                found.append((f'{u}/s', f'{where}, per second'))
+        return resolve(m, key, found, path, what, notes)
+
+    def abscissa(s, what):
+        lab = _label(s, 'abscissa')
+        u = parse_unit(lab) if lab else 's'
+        if u is None or UNIT_TABLE[u][0] != 'time':
+            raise MappingError(f'{path}: {what}: abscissa units label {lab!r} is not a time unit')
+        where = f'58 abscissa units label {lab!r}' if lab else '58 abscissa: UFF time is in s'
+        return resolve(m, 'time', [(u, where)], path, what, notes)
+
     cases = [int(s.get('load_case_id', 0)) for s in vel]
     use_case = len(set(cases)) == len(cases)
     records = []
-    vs, rs = scale(m, 'velocity'), scale(m, 'reference')
     for k, s in enumerate(vel):
+        what = f'dataset 58 #{k} (node {int(s["rsp_node"])})'
         node = int(s['rsp_node'])
         if node not in geometry:
             raise MappingError(f'{path}: dataset 58 #{k} is at node {node}, which no 2411/15 geometry defines')
         x, y, z = geometry[node]
-        fs = _rate(s)
+        ft = abscissa(s, what)
+        fs = _rate(s, ft, path, notes)
         id2, id4 = str(s.get('id2', '')).strip(), str(s.get('id4', '')).strip()
         pid = id2[len('point '):] if id2.startswith('point ') else f'N{node}'
         try:
@@ -183,16 +267,18 @@ def read_uff(path, m):
         except ValueError:
             direction = None
         direction = direction or _dir_vector(int(s.get('rsp_dir', 3)))
-        v = np.asarray(s['data'], float).real * vs
+        v = np.asarray(s['data'], float).real * ordinate(s, 'velocity', what)
         r = ref.get((node, int(s.get('load_case_id', 0))))
-        refv = np.asarray(r['data'], float).real * rs if r is not None and len(r['data']) == v.size else None
+        refv = (np.asarray(r['data'], float).real * ordinate(r, 'reference', f'{what} REFERENCE')
+                if r is not None and len(r['data']) == v.size else None)
         status, reason = _status(s, v)
         records.append(Record(cases[k] if use_case else k, node - 1, pid, x, y, z, direction, fs,
-                              int(np.rint(float(s['abscissa_min']) * fs)), v, refv, status, reason))
+                              int(np.rint(float(s['abscissa_min']) * ft * fs)), v, refv, status, reason))
     records.sort(key=lambda r: r.sequence)
     g = None
     if gust is not None:
-        fs = _rate(gust)
+        ft = abscissa(gust, 'GUST')
+        fs = _rate(gust, ft, path, notes)
         words = str(gust.get('id2', '')).split()
         extra = dict(zip(words[::2], words[1::2]))
         try:
@@ -202,6 +288,6 @@ def read_uff(path, m):
             U, station = float('nan'), 0.0
         if m['airspeed_mps'] is not None:
             U = float(m['airspeed_mps'])
-        g = Gust(fs, int(np.rint(float(gust['abscissa_min']) * fs)),
-                 np.asarray(gust['data'], float).real * scale(m, 'gust'), None, U, station)
+        g = Gust(fs, int(np.rint(float(gust['abscissa_min']) * ft * fs)),
+                 np.asarray(gust['data'], float).real * ordinate(gust, 'gust', 'GUST'), None, U, station)
     return records, g
