@@ -67,3 +67,21 @@ def convert(bag, map_path, out_dir=None):
                                              'channel_map': cmap.path, 'channel_map_name': cmap.name,
                                              'time_base': 'daq'})
     return out_dir, list(contents.problems)
+
+
+RIG_TOPICS = ('/gust', '/vibrometer/records', '/wing_state')
+
+
+def rig_bag(bag, map_path=None, work_dir=None):
+    """The bag as the rig's tools read it: a rig bag as it is; a foreign bag (none of the rig's
+    topics) converted through the channel map into work_dir (the caller removes it; ValueError
+    when it is foreign and no map is given)."""
+    from ..bag.contents import load
+    topics = set(load(bag, require_messages=False).topics)
+    if topics & set(RIG_TOPICS):
+        return bag
+    if not map_path:
+        raise ValueError(f'{bag}: none of the rig\'s topics ({", ".join(RIG_TOPICS)}) but {", ".join(sorted(topics)) or "nothing"};'
+                         ' a bag of other messages is read through a channel map: --map MAP.yaml (docs/tunnel.md)')
+    out = os.path.join(work_dir, os.path.basename(os.path.normpath(os.fspath(bag))) + '.rig') if work_dir else None
+    return convert(bag, map_path, out)[0]
