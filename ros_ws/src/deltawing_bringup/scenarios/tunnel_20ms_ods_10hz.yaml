@@ -19,8 +19,10 @@ nodes:
       window_samples: 4096
       # 2 scan passes of 21 x 626 samples / 256 Hz = 51.35 s each (vibrometer.yaml): the second
       # pass is in the steady state (the start transient decays in < 0.5 s at zeta >= 0.07 of the
-      # aeroelastic modes, `./rig flutter`); 103 s leaves the last record whole.
-      duration_s: 103.0
+      # aeroelastic modes, `./rig flutter`). A launch's first record (point 1 of pass 1) is not
+      # whole and is skipped (vibrometer.instrument), so 105.5 s lets that point take its second
+      # record at the start of a third pass (record 42 ends at 105.05 s).
+      duration_s: 105.5
   delta_wing_sim:
     parameters:
       airspeed_mps: 20.0        # must equal the generator's (one gust sample per dx/U step)
