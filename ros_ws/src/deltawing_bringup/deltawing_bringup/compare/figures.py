@@ -127,6 +127,7 @@ def write_figures(A, B, curves, out_dir, labels, pa=(), pb=(), section=None) -> 
 # --- FRF, Nyquist and operating-shape figures (rig compare and rig report) ---------------------
 FRF_MAX_POINTS = 4              # columns of frf.png
 FRF_XMIN_HZ = 0.5
+EXCITED = 1e-3                  # frf.EXCITED_FRACTION: lines where the reference has power
 
 
 def _outline(ax):
@@ -147,6 +148,7 @@ def frf_figure(runs, out_dir, name='frf.png'):
     plt = _pyplot()
     fig, axs = plt.subplots(3, cols, figsize=(4.6 * cols, 9), squeeze=False, sharex='col')
     fmt = FuncFormatter(lambda v, _: f'{v:g}')
+    fmax = [0.0] * cols                     # x axis: to 1.5 x the highest line the reference excites
     for label, style, pts in runs:
         for c, p in enumerate(pts[:FRF_MAX_POINTS]):
             fr = p['frf']
@@ -154,6 +156,8 @@ def frf_figure(runs, out_dir, name='frf.png'):
                 continue
             f = fr['f']
             k = f >= FRF_XMIN_HZ
+            ex = f[fr['Gxx'] >= EXCITED * np.max(fr['Gxx'][1:])]
+            fmax[c] = max(fmax[c], min(f[-1], 1.5 * ex[-1]) if ex.size else f[-1])
             axs[0, c].loglog(f[k], np.abs(fr['H1'][k]), style, label=f'{label} H1')
             axs[0, c].loglog(f[k], np.abs(fr['H2'][k]), style, alpha=0.45, lw=0.8, label=f'{label} H2')
             axs[1, c].semilogx(f[k], np.degrees(np.angle(fr['H1'][k])), style, label=label)
@@ -164,6 +168,8 @@ def frf_figure(runs, out_dir, name='frf.png'):
         axs[0, c].set(ylabel='|H| [m/s per rad]')
         axs[1, c].set(ylabel='phase of H1 [deg]', ylim=(-185, 185), yticks=[-180, -90, 0, 90, 180])
         axs[2, c].set(ylabel='coherence $\\gamma^2$', ylim=(0, 1.05), xlabel='frequency [Hz]')
+        if fmax[c] > FRF_XMIN_HZ:
+            axs[2, c].set_xlim(FRF_XMIN_HZ, fmax[c])
         for r in range(3):
             ax = axs[r, c]
             ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1, 2, 5)))

@@ -182,12 +182,16 @@ def circle_fit(f, H, k, level=CIRCLE_LEVEL, min_points=5) -> dict:
 
 def peaks(fr, max_peaks=MAX_PEAKS, f_min_hz=PEAK_MIN_HZ, f_max_hz=None) -> list[dict]:
     """The strongest local maxima of |H1| (above f_min_hz, where the coherence, when known, is at
-    least 0.5), each with its damping by half-power and by circle fit."""
+    least 0.5 and the reference's auto-spectrum is at least EXCITED_FRACTION of its maximum: out
+    of the gust's band H1 is a ratio of two tiny numbers), each with its damping by half-power
+    and by circle fit.""" 
     f, H = fr['f'], fr['H1']
     mag = np.where(np.isfinite(H), np.abs(H), 0.0)
     band = (f >= f_min_hz) & (f <= (f_max_hz if f_max_hz is not None else f[-1]))
     if fr['coherence'] is not None:
         band &= np.nan_to_num(fr['coherence']) >= 0.5
+    if fr.get('Gxx') is not None and fr['Gxx'].size > 1:   # only where the reference has power
+        band &= fr['Gxx'] >= EXCITED_FRACTION * np.max(fr['Gxx'][1:])
     m = np.where(band, mag, 0.0)
     idx, props = signal.find_peaks(m, prominence=0.0)
     if not idx.size:
