@@ -303,3 +303,21 @@ def test_report_exits_0_on_gust_only_and_records_only_bags(tmp_path, capsys):
     s = json.loads((tmp_path / 'o3' / 'summary.json').read_text())
     assert s['vibration_shape_kind']['operating'] is True
     assert s['vibration_shape_kind']['frequency_hz'] == pytest.approx(10.24, abs=FS_VIB / 600)
+
+
+def test_dashboard_spectra_on_log_axes_with_labelled_frequency_ticks():
+    """dashboard.spectra.loglog (the log-log PSD the dashboard logs): x = log10 f on the box, a
+    tick per 1-2-5 frequency in the range labelled in Hz at its own log position, y decades
+    labelled; reference: the log10 mapping itself."""
+    from deltawing_bringup.dashboard.spectra import LOG_BOX, loglog
+    f = np.linspace(0, 128, 257)
+    p = 1e-3 / (1 + ((f - 10) / 0.5) ** 2)
+    line, ticks, labels = loglog(f, p, 0.5, 100)
+    assert line[0, 0] == pytest.approx(0.0) and line[-1, 0] == pytest.approx(LOG_BOX[0])
+    hz = [(lab, x) for (x, _), lab in zip(ticks, labels) if lab.endswith('Hz')]
+    assert [lab for lab, _ in hz] == ['0.5 Hz', '1 Hz', '2 Hz', '5 Hz', '10 Hz', '20 Hz', '50 Hz', '100 Hz']
+    for lab, x in hz:
+        assert x == pytest.approx(np.log10(float(lab[:-3]) / 0.5) / np.log10(200) * LOG_BOX[0])
+    peak = line[np.argmin(line[:, 1])]            # highest point (y drawn downwards)
+    assert peak[0] == pytest.approx(np.log10(10 / 0.5) / np.log10(200) * LOG_BOX[0])
+    assert '1e-3' in labels

@@ -8,7 +8,9 @@ fields of delta_wing_msgs, no ROS import here) and logs, on the simulation-time 
 - the plate as a Mesh3D deformed by w = sum_k q_k W_k (ModeShapes), with q low-passed and
   decimated to mesh_fps without aliasing (decimate.py), vertices coloured by w/h;
 - scan points coloured by rms velocity; Welch PSDs of gust, w/h and vibrometer velocity over
-  everything so far, every spectra_period_s of simulation time (spectra.py);
+  everything so far, every spectra_period_s of simulation time (spectra.py), as bar charts on
+  linear axes and on log-log axes with labelled frequency ticks (/spectra_loglog/<name>: a 2-D
+  line in log coordinates, spectra.loglog, since Rerun plots have no log axis);
 - every node's RigStatus changes as a text log.
 Wing states that come before the mode shapes keep their frames until the shapes arrive.
 """
@@ -22,7 +24,7 @@ from deltawing_contract.status import State
 from .colors import lut, map_values
 from .decimate import Decimator
 from .paths import E, SIM_TIME
-from .spectra import RunningWelch
+from .spectra import RunningWelch, loglog
 
 STATE_NAMES = {int(s): s.name for s in State}
 STATE_LEVELS = {int(State.DIVERGED): rr.TextLogLevel.ERROR, int(State.FAULT): rr.TextLogLevel.WARN}
@@ -30,6 +32,8 @@ MESH_FPS = 40.0       # plate frames per second of simulation time: pass band to
                       # 7.5 Hz linear, 12.5 Hz stiffened resonance of the demo) without aliasing
 EXAGGERATION = 30.0   # plate deflection scale in the 3-D view: w/h = 1 shows as 7 cm on the 38 cm plate
 W_OVER_H_LIMIT = 1.0  # colour scale of the plate: -1 .. 1 (clipped beyond)
+LOGLOG_PATH = '/spectra_loglog'   # log-log PSDs: <name>/psd (line) and <name>/ticks (labelled Hz, decades)
+LOGLOG_FMIN_HZ = 0.5
 PENDING_FRAMES_MAX = 2000   # frames kept while waiting for the mode shapes (~50 s at 40 fps)
 
 
@@ -207,6 +211,12 @@ class Dashboard:
             f, p = r
             keep = f <= self.spectra_fmax_hz
             self.rec.log(path, rr.BarChart(p[keep], abscissa=f[keep]))
+            # the same PSD on log-log axes with labelled frequency ticks (a 2-D view of LOGLOG_PATH)
+            line, ticks, labels = loglog(f, p, max(f[1], LOGLOG_FMIN_HZ), self.spectra_fmax_hz)
+            if line.size:
+                self.rec.log(f'{LOGLOG_PATH}/{name}/psd', rr.LineStrips2D([line]))
+                self.rec.log(f'{LOGLOG_PATH}/{name}/ticks', rr.Points2D(ticks, labels=labels, radii=0.4,
+                                                                        show_labels=True))
         self.counts['spectra_updates'] += 1
 
     def finish(self):

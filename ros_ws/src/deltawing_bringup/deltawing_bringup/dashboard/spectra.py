@@ -48,3 +48,36 @@ class RunningWelch:
         if self._sum is None:
             return None
         return self.freqs_hz, self._sum / self.n_segments
+
+
+#: Frequency ticks of the log-frequency spectra [Hz] (1-2-5 per decade) and the plot box they are
+#: drawn in (Rerun has no log axis: the spectrum is drawn as a 2-D line in log coordinates).
+LOG_TICKS_HZ = (0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000)
+LOG_BOX = (100.0, 60.0)     # width and height of the drawing [drawing units]
+
+
+def loglog(f, p, f_min_hz, f_max_hz, decades=8):
+    """A PSD on log-log axes for a 2-D view: (line (n, 2), tick positions (k, 2), tick labels).
+
+    x = log10(f) mapped onto [0, LOG_BOX[0]] between f_min_hz and f_max_hz; y = log10(p) mapped
+    onto [0, LOG_BOX[1]] over `decades` decades below the maximum, negated (image views draw y
+    downwards, so up is more power). Ticks: LOG_TICKS_HZ within the range on the bottom edge
+    labelled '1 Hz', '10 Hz', ..., and the decades of p on the left edge labelled '1e-6', ..."""
+    f, p = np.asarray(f, float), np.asarray(p, float)
+    keep = (f >= f_min_hz) & (f <= f_max_hz) & (p > 0) & np.isfinite(p)
+    if keep.sum() < 2 or f_min_hz <= 0 or f_max_hz <= f_min_hz:
+        return np.zeros((0, 2)), np.zeros((0, 2)), []
+    lx0, lx1 = np.log10(f_min_hz), np.log10(f_max_hz)
+    top = np.ceil(np.log10(p[keep].max()))
+    bottom = top - decades
+    W, H = LOG_BOX
+
+    def xy(lf, lp):
+        return np.column_stack([(lf - lx0) / (lx1 - lx0) * W, -(np.clip(lp, bottom, top) - bottom) / decades * H])
+
+    line = xy(np.log10(f[keep]), np.log10(p[keep]))
+    ft = [t for t in LOG_TICKS_HZ if f_min_hz <= t <= f_max_hz]
+    dec = np.arange(bottom, top + 1)
+    ticks = np.vstack([xy(np.log10(ft), np.full(len(ft), bottom)), xy(np.full(dec.size, lx0), dec)])
+    labels = [f'{t:g} Hz' for t in ft] + [f'1e{int(d)}' for d in dec]
+    return line, ticks, labels
