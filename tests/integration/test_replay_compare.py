@@ -195,7 +195,9 @@ def test_uff_written_by_pyuff_imports_equal_to_the_source(source_bag, tmp_path, 
 def test_csv_import_with_a_mapping_equals_the_source(source_bag, tmp_path):
     """Reference: the source's records and gust (rosbags), written as CSV in ms, mm/s and deg
     with our own column names; the mapping YAML names them; the imported bag's gust and
-    vibrometer metrics equal the source's (1e-9: unit conversions round)."""
+    vibrometer metrics equal the source's (1e-9: unit conversions round). The units the names'
+    suffixes state (t_ms, v_mm_s, *_deg) agree with the YAML's; X and Y state none, so the YAML
+    names length (issue 16: a quantity whose unit nobody states is refused, no longer taken as m)."""
     src = _records(source_bag)
     gust = sorted((m for _, m in _read(source_bag, '/gust')), key=lambda m: m.first_sample_index)
     with open(tmp_path / 'records.csv', 'w', newline='') as f:
@@ -215,7 +217,7 @@ def test_csv_import_with_a_mapping_equals_the_source(source_bag, tmp_path):
                 w.writerow([repr(float((m.first_sample_index + k) / fs * 1e3)), repr(float(np.rad2deg(g)))])
     (tmp_path / 'map.yaml').write_text(textwrap.dedent("""
         columns: {time: t_ms, velocity: v_mm_s, reference: probe_deg, record: rec, point: pt, x: X, y: Y, gust: gust_deg}
-        units: {time: ms, velocity: mm/s, reference: deg, gust: deg}
+        units: {time: ms, velocity: mm/s, reference: deg, gust: deg, length: m}
         airspeed_mps: 20.0
         """))
     bag = tmp_path / 'imported'
@@ -252,7 +254,11 @@ def test_export_then_import_round_trips_exactly(source_bag, tmp_path):
     ga = np.concatenate([m.angle_rad for _, m in _read(source_bag, '/gust')])
     gb = np.concatenate([m.angle_rad for _, m in _read(str(bag), '/gust')])
     assert np.array_equal(ga, gb)
-    assert compare(source_bag, str(bag), str(tmp_path / 'cmp'))['identical'] is True
+    # every difference zero; not `identical`, since compare (issue 16 item 3) also matches FRF
+    # points and the source's /wing_state one (the plant's response) has no UFF counterpart
+    from deltawing_bringup.compare.metrics import identical
+    m = compare(source_bag, str(bag), str(tmp_path / 'cmp'))
+    assert identical(m['differences']) and m['frf']['unmatched'] == {'a': ['/wing_state'], 'b': []}
 
 
 def test_bad_bags_give_every_command_a_clear_error(source_bag, tmp_path, capsys, ros_env):

@@ -215,9 +215,8 @@ def _find(path, cols, m, key):
             i = cols.index(alias)
             if i is not None:
                 break
-    if i is None and user:
-        raise MappingError(f'{path}: column {name!r} of {key} ({m["given"][("columns", key)]}) is not in the '
-                           f'header (columns: {", ".join(cols.header)})')
+    if i is not None and user:   # import_cli refuses a named column that no input file has
+        m.setdefault('found_columns', set()).add(key)
     return i
 
 

@@ -65,6 +65,10 @@ def run(args) -> int:
                         raise MappingError(f'{path}: a second gust record (one is already in {sources[-1]})')
                     gust = g
                 sources.append(path)
+            lost = [k for (sec, k) in m['given'] if sec == 'columns' and k not in m.get('found_columns', set())]
+            if lost:
+                raise MappingError(f'{", ".join(sources)}: no file has the column{"s" if len(lost) > 1 else ""} '
+                                   + ', '.join(f'{m["columns"][k]!r} ({k}, {m["given"][("columns", k)]})' for k in lost))
         if not records and gust is None:
             raise MappingError(f'{", ".join(sources)}: nothing to import')
         options = ' '.join([*(f'--unit {u}' for u in args.unit), *(f'--column {c}' for c in args.column),
