@@ -321,3 +321,12 @@ def test_dashboard_spectra_on_log_axes_with_labelled_frequency_ticks():
     peak = line[np.argmin(line[:, 1])]            # highest point (y drawn downwards)
     assert peak[0] == pytest.approx(np.log10(10 / 0.5) / np.log10(200) * LOG_BOX[0])
     assert '1e-3' in labels
+
+
+@pytest.mark.parametrize('opt', [('--ods-hz', 'ten'), ('--ods-hz', '10,-2'), ('--ods-hz', ','),
+                                 ('--match-tolerance-mm', '-1'), ('--frf-segment', '8')])
+def test_bad_modal_options_are_refused(opt, tmp_path, capsys):
+    """A bad ODS frequency list, tolerance or segment: argparse exit 2 with the option named."""
+    with pytest.raises(SystemExit) as e:
+        _compare_cli(tmp_path, tmp_path, tmp_path / 'o', *opt)
+    assert e.value.code == 2 and opt[0] in capsys.readouterr().err
