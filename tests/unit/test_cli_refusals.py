@@ -1,8 +1,8 @@
 """A corpus of bad `./rig` command lines (issue 14, item 5): bad ranges, units, numbers and paths are
 refused with exit code 2 and exactly one line on stderr naming the option, and never a traceback.
 
-Each runs `python -m deltawing_bringup.cli ...` as a process, in the environment of tools/env.sh
-(the test run's own), and fails in argument checking (argparse ``type=`` checks of
+Each runs through deltawing_bringup.cli.main in the test process (three also as real
+`python -m deltawing_bringup.cli ...` processes, in the environment of tools/env.sh), and fails in argument checking (argparse ``type=`` checks of
 deltawing_contract/cli_types.py, or a refusal before any model is built), so the corpus is fast.
 The checks themselves are unit-tested below on their own.
 """
@@ -101,20 +101,43 @@ def _run(line, env, tmp_path):
                           text=True, timeout=120, stdin=subprocess.DEVNULL)
 
 
+def _run_here(line, tmp_path):
+    """The same command line through cli.main in this process (what `./rig` runs after its set-up),
+    stdout and stderr captured: no Python start-up per line, so the whole corpus takes seconds."""
+    import contextlib
+    import io
+    import types
+
+    from deltawing_bringup import cli
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli.main(line.format(file=FILE, here=HERE, tmp=tmp_path).split())
+        except SystemExit as exc:   # what a process would exit with
+            code = exc.code
+    return types.SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
+
+
+#: These go through real processes too (the one-line contract is the process's stderr and exit code).
+IN_PROCESSES = ('flutter --speeds 60:5:1', 'replay {file} --rate 0', 'flutter --no-such-option')
+
+
 @pytest.fixture(scope='module')
 def corpus(ros_domain_id, tmp_path_factory):
-    """Every command line of BAD run once, a few at a time (each is a Python start-up and its
-    imports, ~1 s; nothing is computed), in one temp dir: line -> CompletedProcess."""
+    """Every command line of BAD run once in this process (and IN_PROCESSES also as processes),
+    in one temp dir: line -> result with returncode, stdout, stderr."""
     from deltawing_bringup.ros_env import private_env
     env, tmp = private_env(ros_domain_id), tmp_path_factory.mktemp('refusals')
-    with ThreadPoolExecutor(max_workers=max(2, min(4, os.cpu_count() or 2))) as pool:
-        done = dict(zip([b[0] for b in BAD], pool.map(lambda b: _run(b[0], env, tmp), BAD)))
+    done = {b[0]: _run_here(b[0], tmp) for b in BAD}
+    done.update({f'process: {line}': _run(line, env, tmp) for line in IN_PROCESSES})
     done['tmp'] = tmp
     return done
 
 
-@pytest.mark.slow   # ~70 Python start-ups with the commands' imports: 20-50 s on two busy cores
-@pytest.mark.parametrize('line,names', BAD, ids=[b[0] for b in BAD])
+CASES = BAD + [(f'process: {line}', dict((b[0], b[1]) for b in BAD)[line]) for line in IN_PROCESSES]
+
+
+@pytest.mark.parametrize('line,names', CASES, ids=[b[0] for b in CASES])
 def test_refused_in_one_line_exit_2(line, names, corpus):
     p, tmp_path = corpus[line], corpus['tmp']
     err_lines = p.stderr.splitlines()
