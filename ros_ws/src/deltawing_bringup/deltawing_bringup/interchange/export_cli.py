@@ -7,6 +7,8 @@ from deltawing_contract import cli_types as T
 def add_arguments(parser):
     parser.add_argument('--uff', nargs=2, required=True, metavar=('BAG', 'OUT_UFF'),
                         help='bag to read and the UFF file to write')
+    parser.add_argument('--map', metavar='MAP.yaml',
+                        help='channel map to read a foreign bag (std_msgs DAQ topics) through (docs/tunnel.md)')
 
 
 def run(args) -> int:
@@ -21,7 +23,12 @@ def run(args) -> int:
     except T.OptionError as exc:
         print(f'rig export: argument --uff: {exc}', file=sys.stderr)
         return 2
+    import tempfile
+
+    from ..tunnel.foreign import rig_bag
+    work = tempfile.TemporaryDirectory(prefix='rig-export-')
     try:
+        bag = rig_bag(bag, args.map, work.name)
         records, gust, contents = from_bag(bag)
         for p in contents.problems:
             print(f'rig export: warning: {p}', file=sys.stderr)
@@ -29,5 +36,7 @@ def run(args) -> int:
     except (BagError, MappingError, FileExistsError) as exc:
         print(f'rig export: {exc}', file=sys.stderr)
         return 1
+    finally:
+        work.cleanup()
     print(f'wrote {n} datasets ({len(records)} records{", gust" if gust is not None else ""}) to {out}')
     return 0
