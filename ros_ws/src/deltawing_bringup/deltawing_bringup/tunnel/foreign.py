@@ -78,8 +78,8 @@ def rig_bag(bag, map_path=None, work_dir=None):
     when it is foreign and no map is given)."""
     from ..bag.contents import load
     topics = set(load(bag, require_messages=False).topics)
-    if topics & set(RIG_TOPICS):
-        return bag
+    if not topics or topics & set(RIG_TOPICS):
+        return bag   # a rig bag, or nothing at all (the caller's reader names what is wrong)
     if not map_path:
         raise ValueError(f'{bag}: none of the rig\'s topics ({", ".join(RIG_TOPICS)}) but {", ".join(sorted(topics)) or "nothing"};'
                          ' a bag of other messages is read through a channel map: --map MAP.yaml (docs/tunnel.md)')
