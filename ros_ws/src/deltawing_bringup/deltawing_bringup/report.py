@@ -130,6 +130,9 @@ def add_arguments(parser):
     from deltawing_contract import cli_types as T
     parser.add_argument('bag', type=T.existing_path, help='bag directory (or one .mcap file)')
     parser.add_argument('--out', required=True, type=T.output_dir, help='directory for summary.json and PNGs')
+    parser.add_argument('--map', metavar='MAP.yaml',
+                        help='channel map to read a foreign bag (std_msgs DAQ topics, no rig topics) through '
+                             '(docs/tunnel.md); rig bags are read as they are')
     from .compare.cli import _frequencies
     parser.add_argument('--ods-hz', type=_frequencies, default=None, metavar='F1,F2,...',
                         help='frequencies of the operating deflection shapes [Hz], comma separated '
@@ -142,11 +145,17 @@ def _f(v, spec):
 
 def run(args) -> int:
     from .bag.reader import BagError
+    import tempfile
+
+    from .tunnel.foreign import rig_bag
+    work = tempfile.TemporaryDirectory(prefix='rig-report-')
     try:
-        s = make_report(args.bag, args.out, getattr(args, 'ods_hz', None))
+        s = make_report(rig_bag(args.bag, args.map, work.name), args.out, getattr(args, 'ods_hz', None))
     except (BagError, FileNotFoundError) as exc:
         print(f'rig report: {exc}', file=sys.stderr)
         return 1
+    finally:
+        work.cleanup()
     for d in s.get('damage', []):
         print(f'rig report: warning: damaged bag: {d}', file=sys.stderr)
     if 'error' in s:

@@ -6,6 +6,7 @@ common topic kind with data, no matched scan point): what each bag holds is prin
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from deltawing_contract import cli_types as T
@@ -31,6 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('bag_a', type=T.existing_path, help='run A: a rig bag directory (rosbag2/MCAP), the reference')
     parser.add_argument('bag_b', type=T.existing_path, help='run B: a rig bag directory, compared against A (differences are B - A)')
     parser.add_argument('--out', required=True, type=T.output_dir, help='directory for report.md, PNGs and metrics.json')
+    parser.add_argument('--map', metavar='MAP.yaml',
+                        help='channel map to read a foreign bag (std_msgs DAQ topics, no rig topics) through '
+                             '(docs/tunnel.md); rig bags are read as they are')
     parser.add_argument('--labels', nargs=2, default=['A', 'B'], metavar=('A', 'B'),
                         help='names of the two runs in the plots and report (default: A B)')
     parser.add_argument('--match-tolerance-mm', type=T.float_in('mm', minimum=0.0, name='distance in mm'),
@@ -107,12 +111,18 @@ def _print_summary(m, out_dir) -> None:
 
 
 def run(args) -> int:
-    try:
-        m = compare(args.bag_a, args.bag_b, args.out, tuple(args.labels), args.match_tolerance_mm / 1e3,
-                    args.ods_hz, args.frf_segment)
-    except BagError as exc:
-        print(f'rig compare: {exc}', file=sys.stderr)
-        return 1
+    import tempfile
+
+    from ..tunnel.foreign import rig_bag
+    with tempfile.TemporaryDirectory(prefix='rig-compare-') as work:
+        try:
+            a = rig_bag(args.bag_a, args.map, os.path.join(work, 'a'))
+            b = rig_bag(args.bag_b, args.map, os.path.join(work, 'b'))
+            m = compare(a, b, args.out, tuple(args.labels), args.match_tolerance_mm / 1e3, args.ods_hz,
+                        args.frf_segment)
+        except BagError as exc:
+            print(f'rig compare: {exc}', file=sys.stderr)
+            return 1
     if not m['comparable']:
         _print_holds(m)
         print(f'report.md and metrics.json (with "holds") in {args.out}')
