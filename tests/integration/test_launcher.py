@@ -91,7 +91,7 @@ def test_sigterm_stops_everything_and_finalises_the_bag(tmp_path, ros_env):
     reader.join(timeout=10)
     out = ''.join(lines)
     assert p.returncode == 0, out
-    assert 'stopping: signal received' in out and 'bag finalised' in out
+    assert 'stopping: SIGTERM received' in out and 'bag finalised' in out
     info = _info(bag, ros_env)
     assert info['files'][0]['complete'] and info['topics']['/gust']['sequence_gaps'] == []
     assert info['topics']['/gust']['count'] >= 10
