@@ -6,7 +6,7 @@ the measurement point, vibrometer samples). Right: the spectra so far. Timeline:
 """
 import rerun.blueprint as rrb
 
-from .paths import SIM_TIME, E
+from .paths import LOGLOG_PATH, SIM_TIME, E
 
 SERIES_WINDOW_S = 4.0   # time series show the last few seconds (the cursor follows a live run)
 
@@ -30,10 +30,11 @@ def blueprint(exaggeration: float) -> rrb.Blueprint:
         _series(E['w_dot'], 'plate velocity at the measurement point [m/s]', (-0.5, 0.5)),
         _series(E['vib'], 'vibrometer velocity [m/s]', (-0.5, 0.5)),
     ]
-    spectra = [
-        rrb.BarChartView(origin=E['psd_gust'], name='PSD gust angle [deg^2/Hz] vs Hz'),
-        rrb.BarChartView(origin=E['psd_w_over_h'], name='PSD w/h [1/Hz] vs Hz'),
-        rrb.BarChartView(origin=E['psd_vib'], name='PSD vibrometer [(m/s)^2/Hz] vs Hz'),
+    spectra = [   # each PSD twice, as tabs: bars on linear axes, and log-log with labelled frequency ticks
+        rrb.Tabs(rrb.BarChartView(origin=E[key], name=f'PSD {what} vs Hz'),
+                 rrb.Spatial2DView(origin=f'{LOGLOG_PATH}/{name}', name=f'PSD {what}, log-log'))
+        for key, name, what in (('psd_gust', 'gust', 'gust angle [deg^2/Hz]'), ('psd_w_over_h', 'w_over_h', 'w/h [1/Hz]'),
+                                ('psd_vib', 'vib', 'vibrometer [(m/s)^2/Hz]'))
     ]
     plate = rrb.Spatial3DView(
         origin='/plate', name=f'plate: deflection x{exaggeration:g}, colour w/h; scan points: rms',

@@ -23,7 +23,7 @@ from deltawing_contract.status import State
 
 from .colors import lut, map_values
 from .decimate import Decimator
-from .paths import E, SIM_TIME
+from .paths import E, LOGLOG_PATH, SIM_TIME
 from .spectra import RunningWelch, loglog
 
 STATE_NAMES = {int(s): s.name for s in State}
@@ -32,7 +32,6 @@ MESH_FPS = 40.0       # plate frames per second of simulation time: pass band to
                       # 7.5 Hz linear, 12.5 Hz stiffened resonance of the demo) without aliasing
 EXAGGERATION = 30.0   # plate deflection scale in the 3-D view: w/h = 1 shows as 7 cm on the 38 cm plate
 W_OVER_H_LIMIT = 1.0  # colour scale of the plate: -1 .. 1 (clipped beyond)
-LOGLOG_PATH = '/spectra_loglog'   # log-log PSDs: <name>/psd (line) and <name>/ticks (labelled Hz, decades)
 LOGLOG_FMIN_HZ = 0.5
 PENDING_FRAMES_MAX = 2000   # frames kept while waiting for the mode shapes (~50 s at 40 fps)
 

@@ -1,5 +1,6 @@
 """Entity paths and the timeline of the dashboard (the .rrd's schema; tests read these back)."""
 SIM_TIME = 'sim_time'   # duration timeline: simulation time of the rig [s]
+LOGLOG_PATH = '/spectra_loglog'   # log-log PSDs: <name>/psd (line) and <name>/ticks (labelled Hz, decades)
 
 E = {
     'gust': '/series/gust/angle_deg',                 # gust angle at the reference station [deg]
