@@ -299,7 +299,9 @@ def test_bad_bags_give_every_command_a_clear_error(source_bag, tmp_path, capsys,
     o, e = p.communicate(timeout=120)
     assert p.returncode == 1 and 'not an MCAP file' in o and 'FAILED: replay exited with code' in o and 'Traceback' not in o + e, o + e
     half = str(tmp_path / 'cut_half')
-    assert cli.main(['compare', source_bag, half, '--out', str(out)]) == 0
+    # what the first half of the file holds depends on where the chunks fell: compared (0) or, when
+    # it holds no stream in common with A, 'nothing comparable' (3); either way the damage is named
+    assert cli.main(['compare', source_bag, half, '--out', str(out)]) in (0, 3)
     err = capsys.readouterr().err
     assert 'incomplete' in err and mcap.name in err
     p = rig(['replay', half, '--rate', '20'], ros_env)

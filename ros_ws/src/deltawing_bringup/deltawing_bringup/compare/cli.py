@@ -89,15 +89,20 @@ def _g(v):
     return '-' if v is None else f'{v:.4g}'
 
 
-def _print_summary(m, out_dir) -> None:
-    d = m['differences']
+def _print_warnings(m) -> None:
+    """One line per damage problem and per other problem of each bag (stderr)."""
     for side in ('a', 'b'):
         damage = m.get('damage', {}).get(side, [])
         for p in damage:
             print(f'rig compare: warning: {side.upper()} is damaged: {p}', file=sys.stderr)
-        for p in m['problems'][side]:
+        for p in m.get('problems', {}).get(side, []):
             if p not in damage:
                 print(f'rig compare: warning ({side.upper()}): {p}', file=sys.stderr)
+
+
+def _print_summary(m, out_dir) -> None:
+    d = m['differences']
+    for side in ('a', 'b'):
         if m['missing_topics'][side]:
             print(f'{side.upper()} lacks {", ".join(m["missing_topics"][side])}')
     for key in PRINTED_PEAKS:
@@ -123,6 +128,7 @@ def run(args) -> int:
         except BagError as exc:
             print(f'rig compare: {exc}', file=sys.stderr)
             return 1
+    _print_warnings(m)   # a damaged bag is named whatever comes of the comparison
     if not m['comparable']:
         _print_holds(m)
         print(f'report.md and metrics.json (with "holds") in {args.out}')
