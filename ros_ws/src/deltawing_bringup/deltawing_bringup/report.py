@@ -82,6 +82,7 @@ def make_report(bag, out_dir, ods_hz=None):
     holds (a theory bag has no records, an imported bag may hold only records, a gust-generator
     bag only /gust). summary['error'] only when it holds none of the three."""
     from .bag.reader import bag_damage
+    from . import theory
     from .compare import figures, frf
     os.makedirs(out_dir, exist_ok=True)
     run = read_run(bag)
@@ -118,6 +119,14 @@ def make_report(bag, out_dir, ods_hz=None):
                                              'vibration_shape.png'))
         summary['scan_points'] = len(shape)
         summary['vibration_shape'] = shape
+    f_gust = theory.is_harmonic(run['gust_freq_hz']) if 'gust_rad' in run else None
+    if len(shape) >= 3 and f_gust:   # a grid scan under a harmonic gust: the paper's vibration-shape figure
+        from .bag.contents import load
+        U = float(load(bag, ['/gust']).decoded('/gust')[0][1].airspeed_mps)
+        th = theory.ods_theory(run['gust_rad'], run['fs'], U, run['records'])
+        th['gust_frequency_hz'] = f_gust
+        summary['ods_theory'] = th
+        figs.append(theory.figure(th, out_dir).name)
     summary['figures'] = figs + [m[0] for m in made if m]
     from .compare.metrics import jsonable
     summary = jsonable(summary)
@@ -184,6 +193,11 @@ def run(args) -> int:
         print(f'vibration shape: {s["vibration_shape_kind"]["note"]}')
     if s['ods']['frequencies_hz']:
         print(f'operating deflection shapes at {", ".join(f"{f:.2f}" for f in s["ods"]["frequencies_hz"])} Hz')
+    th = s.get('ods_theory')
+    if th:
+        print(f'theory vs measured, rms v/(h omega_F) at {len(th["points"])} points (gust {th["gust_frequency_hz"]:g} Hz, '
+              f'f_F {th["flutter_frequency_hz"]:.2f} Hz): correlation r = {th["correlation_r"]:.3f}, '
+              f'mean ratio measured/model {th["mean_ratio_measured_over_model"]:.3f}')
     for k in s.get('skipped', []):
         print(f'skipped: {k}')
     if s['damage']:
