@@ -162,6 +162,14 @@ def test_must_show_a_12hz_sine_in_mm_per_s_reports_its_rms_and_peak(tmp_path, ca
           f'peak {peak:.4f} Hz (line {line:.4f} Hz); rate {float(a["vibrometer_sample_rate_hz"])!r} Hz')
     assert rms == pytest.approx(A / math.sqrt(2), rel=5e-3)
     assert abs(peak - F0) <= line and a['vibrometer_sample_rate_hz'] == FS
+    # and through `./rig report` itself: exit 0, the same numbers in summary.json
+    import json
+
+    from deltawing_bringup import cli
+    assert cli.main(['report', str(tmp_path / 'bag'), '--out', str(tmp_path / 'rep')]) == 0, capsys.readouterr().err
+    s = json.loads((tmp_path / 'rep' / 'summary.json').read_text())
+    assert s['vibrometer_rms_mps'] == pytest.approx(A / math.sqrt(2), rel=5e-3)
+    assert abs(s['vibrometer_psd_peak_hz'] - F0) <= s['vibrometer_psd_resolution_hz']
 
 
 # --- CSV --------------------------------------------------------------------------------------

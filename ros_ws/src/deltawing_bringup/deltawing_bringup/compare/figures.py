@@ -149,6 +149,7 @@ def frf_figure(runs, out_dir, name='frf.png'):
     fig, axs = plt.subplots(3, cols, figsize=(4.6 * cols, 9), squeeze=False, sharex='col')
     fmt = FuncFormatter(lambda v, _: f'{v:g}')
     fmax = [0.0] * cols                     # x axis: to 1.5 x the highest line the reference excites
+    plotted = 0
     for label, style, pts in runs:
         for c, p in enumerate(pts[:FRF_MAX_POINTS]):
             fr = p['frf']
@@ -156,6 +157,10 @@ def frf_figure(runs, out_dir, name='frf.png'):
                 continue
             f = fr['f']
             k = f >= FRF_XMIN_HZ
+            h = np.abs(fr['H1'][k])
+            if not np.any(np.isfinite(h) & (h > 0)):   # a reference with no power (none recorded): no FRF to draw
+                continue
+            plotted += 1
             ex = f[fr['Gxx'] >= EXCITED * np.max(fr['Gxx'][1:])]
             fmax[c] = max(fmax[c], min(f[-1], 1.5 * ex[-1]) if ex.size else f[-1])
             axs[0, c].loglog(f[k], np.abs(fr['H1'][k]), style, label=f'{label} H1')
@@ -177,6 +182,9 @@ def frf_figure(runs, out_dir, name='frf.png'):
             ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, _: ''))
             ax.grid(True, which='both', alpha=0.3)
         axs[0, c].legend(fontsize=7)
+    if not plotted:
+        plt.close(fig)
+        return None
     fig.suptitle('frequency response reference -> velocity (H1 = Gxy/Gxx, H2 = Gyy/Gyx) and coherence')
     _save(plt, fig, out_dir, name)
     return name, 'H1 and H2 magnitude, phase and coherence per point (log frequency axis)'
