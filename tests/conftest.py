@@ -105,6 +105,19 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.write_line('test temp dir removed; RIG_KEEP_TEST_TMP=1 keeps it (launch logs, tmp_path)')
 
 
+def _worker_domains():
+    """Under pytest-xdist each worker gets its own slice of domain ids (RIG_DOMAIN_RANGE, read by
+    ros_env.pick_domain_id): launches of two workers running side by side never pick the same."""
+    worker, count = os.environ.get('PYTEST_XDIST_WORKER'), int(os.environ.get('PYTEST_XDIST_WORKER_COUNT') or 1)
+    if not worker or count < 2:
+        return
+    k, width = int(worker.lstrip('gw') or 0), 101 // count
+    os.environ['RIG_DOMAIN_RANGE'] = f'{1 + k * width}-{(k + 1) * width}'
+
+
+_worker_domains()
+
+
 @pytest.fixture(scope='session')
 def ros_domain_id():
     """A ROS_DOMAIN_ID owned by this test run (the same for every test of the run)."""

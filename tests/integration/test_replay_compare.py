@@ -110,9 +110,11 @@ def test_replay_offset_latched_pause_resume_and_clock(source_bag, tmp_path, ros_
     bag = tmp_path / 'replayed'
     rec = rig(['record', *topics, '/clock', '-o', str(bag)], ros_env)
     rep = rig(['replay', source_bag, '--topics', *topics, '--start-offset', f'{offset:.6f}', '--loop',
-               '--clock', '--rate', '0.5', '--wait-for-subscribers', '1'], ros_env)
+               '--clock', '--rate', '1.0', '--wait-for-subscribers', '1'], ros_env)
     try:
-        time.sleep(4.0)
+        # two processes start and discover each other (seconds on a loaded machine), then the
+        # replay plays the half of the bag after the offset (5 s: the bag is in simulation time)
+        time.sleep(6.0)
         assert _call('/replay/pause', ros_env) == 'paused'
         t_pause = time.time_ns()
         time.sleep(3.0)

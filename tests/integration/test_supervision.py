@@ -133,7 +133,8 @@ def test_second_launch_on_a_used_domain_is_refused(tmp_path, ros_env):
     it starts anything (exit 2, one line naming the domain and the nodes on it); the first goes on."""
     path = tmp_path / 'scenario.yaml'
     path.write_text(textwrap.dedent(LIVE))
-    domain = os.environ.get('RIG_SECOND_DOMAIN') or str((int(ros_env['ROS_DOMAIN_ID']) % 100) + 1)
+    from deltawing_bringup.ros_env import pick_domain_id
+    domain = str(next(d for d in iter(pick_domain_id, None) if d != int(ros_env['ROS_DOMAIN_ID'])))
     first = Launch([str(path), '--domain-id', domain], ros_env)
     try:
         first.wait_line(lambda ln: 'delta_wing_sim: state 1' in ln, 90)

@@ -1,7 +1,7 @@
 """Who is already on a ROS domain: a short-lived participant lists the nodes it discovers."""
 import time
 
-WAIT_S = 0.6   # Fast DDS on localhost announces itself within ~0.1-0.3 s (a run joining later: supervisor.py)
+WAIT_S = 1.5   # Fast DDS on localhost: usually ~0.2 s, seen > 0.6 s on a loaded machine (a run joining later: supervisor.py)
 
 
 def nodes_on_domain(domain_id: int, wait_s: float = WAIT_S) -> list:

@@ -38,9 +38,15 @@ def requested_domain_id(option=None, environ=None):
 
 
 def pick_domain_id(rng=None) -> int:
-    """Pick a domain id at random from the safe range (the caller owns it for its run)."""
+    """Pick a domain id at random from the safe range (the caller owns it for its run).
+
+    $RIG_DOMAIN_RANGE ('LO-HI') narrows it, so runs side by side (test workers) never pick alike."""
     rng = rng or random.SystemRandom()
-    return rng.randint(*DOMAIN_ID_RANGE)
+    lo, hi = DOMAIN_ID_RANGE
+    if os.environ.get('RIG_DOMAIN_RANGE'):
+        a, _, b = os.environ['RIG_DOMAIN_RANGE'].partition('-')
+        lo, hi = max(lo, int(a)), min(hi, int(b))
+    return rng.randint(lo, hi)
 
 
 def private_env(domain_id=None, base=None) -> dict:
