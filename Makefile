@@ -15,8 +15,10 @@ demo: setup
 	@./rig bag info out/demo/bag
 	@./rig report out/demo/bag --out out/demo
 
+# Two pytest-xdist workers (the 2 cores; graph tests mostly wait on DDS and wall clock), one file's
+# tests on one worker (module fixtures shared), each worker on its own slice of ROS domains.
 test: setup
-	@source tools/env.sh && python -m pytest tests
+	@source tools/env.sh && python -m pytest -n 2 --dist loadfile tests
 
 bench: setup
 	@source tools/env.sh && for b in bench/bench_*.py; do python $$b; done

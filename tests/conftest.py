@@ -35,7 +35,8 @@ def pytest_configure(config):
     _RUN['dir'] = run_dir
     os.environ['TMPDIR'] = run_dir
     tempfile.tempdir = None          # gettempdir() reads TMPDIR again
-    if not config.option.basetemp:
+    if not config.option.basetemp or os.environ.get('PYTEST_XDIST_WORKER'):
+        # a pytest-xdist worker gets its own run dir inside the controller's, its tmp_path in it
         config.option.basetemp = os.path.join(run_dir, 'pytest')
     from rigtest import rig
     rig.LOG_ROOT = os.path.join(run_dir, 'launch-logs')

@@ -88,6 +88,9 @@ BAD = [
     ('bag2rrd {file} {tmp}/out.txt', 'out'),         # not an .rrd
     ('bag2rrd {file} /proc/x/out.rrd', 'out'),
     ('dashboard --save /proc/x/out.rrd', '--save'),
+    ('bag info /no/such/bag', '/no/such/bag'),
+    ('bag repair /no/such/bag', '/no/such/bag'),
+    ('launch {file} --domain-id 500', '--domain-id'),
     # argparse's own refusals: one line too, not a usage dump
     ('flutter --no-such-option', '--no-such-option'),
     ('report', 'bag'),

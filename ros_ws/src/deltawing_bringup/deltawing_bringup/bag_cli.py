@@ -22,6 +22,10 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    import os
+    if not os.path.exists(args.bag):   # a bad path is a refused argument (exit 2), not a damaged bag (1)
+        print(f'rig bag {args.action}: {args.bag}: no such bag directory or file', file=sys.stderr)
+        return 2
     try:
         if args.action == 'info':
             return 0 if print_summary(args.bag, as_json=args.json)['complete'] else 1
