@@ -158,10 +158,10 @@ def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None,
         stop['flag'] = True
 
     die_with_parent()   # started by the launcher: SIGTERM (finalise the bag) when the launcher dies
+    writer = BagWriter(bag_dir, **(writer_kwargs or {}))   # a bad path fails here, before any ROS
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _stop)
-    writer = BagWriter(bag_dir, **(writer_kwargs or {}))
     node = Recorder(writer, wanted, use_sim_time=use_sim_time)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
