@@ -58,7 +58,7 @@ def test_scenario_passes_the_launchers_whole_validation(path, tmp_path):
     from deltawing_bringup.launch.validate import validate
     sc = load(path)
     for n in sc.nodes:
-        if n.name in ('replay', 'daq_sim') and not n.parameters.get('bag'):
-            n.parameters['bag'] = str(tmp_path)   # the profile's --set NODE.bag=BAG
+        if n.name in ('replay', 'daq_sim'):
+            n.parameters['bag'] = str(tmp_path)   # the profile's --set NODE.bag=BAG (a fresh clone has no out/)
     checked = validate(sc)
     assert set(checked) == {n.name for n in sc.nodes}
