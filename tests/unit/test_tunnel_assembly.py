@@ -112,3 +112,37 @@ def test_csv_tail_follows_a_growing_file(tmp_path):
     expected[500:510] = np.nan
     assert out[0][0] == 0 and np.array_equal(data, expected, equal_nan=True)
     assert tail.rows == 990 and tail.lost == 10 and tail.problems == []
+
+
+def test_a_daq_restart_and_a_corrupt_index_resynchronise_instead_of_dropping_or_exhausting_memory():
+    """A far jump of the DAQ's sample index (restart, corrupt header) is named and the stream goes on
+    right after what is known: no 75 GB of NaN for a jump of 1e10 samples, no silent drop of a
+    restarted stream as 'late' (found in review)."""
+    a = Assembler(1, 1000.0)
+    for seq, first in ((0, 0), (1, 10), (2, 10_000_000_000), (3, 10_000_000_010)):
+        a.add(frame.Frame(seq, first, 1000.0, np.full((10, 1), float(seq))), seq * 0.01)
+    blocks = a.release(10.0, flush=True)
+    assert [k for k, _ in blocks] == [0, 10, 20, 30] and a.restarts == 1 and a.samples_lost == 0
+    assert any('jumps by 9999999980 samples' in p for p in a.problems)
+    b = Assembler(1, 1000.0)
+    for seq, first in ((0, 0), (1, 10)):
+        b.add(frame.Frame(seq, first, 1000.0, np.ones((10, 1))), 0.0)
+    b.release(1.0)
+    b.next_index, b.last_sequence = 1_000_000, 99_999   # a long run ...
+    for seq, first in ((0, 0), (1, 10)):                # ... then the DAQ restarts at 0, sequence 0
+        b.add(frame.Frame(seq, first, 1000.0, 2 * np.ones((10, 1))), 20.0 + seq)
+    assert [k for k, _ in b.release(30.0, flush=True)] == [1_000_000, 1_000_010]
+    assert (b.restarts, b.duplicated, b.late) == (1, 0, 0)
+
+
+def test_a_csv_row_without_time_is_dropped_and_named(tmp_path):
+    path = tmp_path / 'x.csv'
+    path.write_text('t,a\n,1.0\n0.001,2\n0.002,3\n')
+    tail = CsvTail(path, {0: 'a'}, 't', 1000.0, 1)
+    (first, block), = tail.poll()
+    assert first == 1 and block[:, 0].tolist() == [2.0, 3.0]
+    assert tail.problems == [f'{path}: 1 row(s) without a time; dropped']
+
+
+def test_flush_before_any_block_holds_nothing():
+    assert Ingest(channel_map.load('channel_map_emulated.yaml')).flush() == []

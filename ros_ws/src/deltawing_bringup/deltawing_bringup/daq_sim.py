@@ -55,6 +55,8 @@ class DaqSimNode(Node):
         daq = cmap.daq
         self.fs, self.block = daq['sample_rate_hz'], daq['block_samples']
         self.n_total = int(self.duration_s * self.fs)
+        if self.n_total < 1:
+            raise ValueError(f'daq_sim: {self.duration_s:g} s at {self.fs:g} Hz is not one sample to send')
         self.transport = p['transport'] or ('topics' if daq['source'] == 'topics' else 'udp')
         self.rate = p['rate']
         self.clock_factor = 1.0 + p['drift_ppm'] * 1e-6   # the DAQ's second is this many PC seconds short

@@ -109,7 +109,8 @@ class Recorder(Node):
 
     def discover(self):
         for name, types in self.get_topic_names_and_types():
-            if name in self._subs or not self.wanted(name):
+            wanted = self.wanted(name) or (self.use_sim_time and name == CLOCK_TOPIC)   # the time base
+            if name in self._subs or not wanted:
                 continue
             infos = self.get_publishers_info_by_topic(name)
             if not infos:

@@ -251,7 +251,7 @@ class Launcher:
         from .supervisor import Supervisor  # rclpy only from here on
         try:
             self.start()
-        except (RuntimeError, OSError) as exc:
+        except Exception as exc:  # noqa: BLE001 - whatever stops the start, what was started is stopped
             say(f'FAILED to start: {exc}')
             self.failed.append('start')
             self.shutdown()

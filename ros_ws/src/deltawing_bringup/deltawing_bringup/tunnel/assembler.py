@@ -35,6 +35,11 @@ class Assembler:
         self.problems = []
         self._clock = []             # (arrival, DAQ time) of recent frames, for offset and drift
         self._t0 = None
+        self.offset = 0              # added to every frame's index after a DAQ restart or a far jump
+        self.restarts = 0
+        # a jump this far (back or ahead) is not a late datagram nor a loss: the DAQ restarted (or a
+        # header is corrupt); the stream is resynchronised, named, and NaN is never filled over it
+        self.resync_samples = int(max(10.0, 20 * self.window_s) * self.declared_rate_hz)
 
     # --- in ----------------------------------------------------------------------------------
     def add(self, frame: Frame, arrival_s: float) -> None:
@@ -44,6 +49,10 @@ class Assembler:
                           f'{self.n_channels}: dropped')
             return
         self._check_rate(frame.sample_rate_hz)
+        frame = Frame(frame.sequence, frame.first_sample_index + self.offset, frame.sample_rate_hz, frame.volts)
+        frontier = max([self.next_index or 0] + [k + f.n_samples for k, (f, _) in self.pending.items()])
+        if (self.next_index is not None or self.pending) and abs(frame.first_sample_index - frontier) > self.resync_samples:
+            frame = self._resync(frame, frontier)
         end = frame.first_sample_index + frame.n_samples
         if frame.sequence in self.seen:
             self.duplicated += 1
@@ -61,6 +70,18 @@ class Assembler:
             self._t0 = (arrival_s, t_daq)
         self._clock.append((arrival_s, t_daq))
         del self._clock[:-2000]
+
+    def _resync(self, frame, frontier):
+        """The DAQ's index jumped far (a restart, a corrupt header): continue this stream right after
+        what is known, forget the old sequence numbers, and say so."""
+        jump = frame.first_sample_index - frontier
+        self.offset -= jump
+        self.restarts += 1
+        self.seen, self.last_sequence, self.max_sequence = set(), None, None
+        self._problem(f'datagram {frame.sequence}: the DAQ sample index jumps by {jump} samples '
+                      f'({jump / self.declared_rate_hz:.6g} s): the DAQ restarted or a header is corrupt; '
+                      f'the stream continues at sample {frontier} (restart {self.restarts})')
+        return Frame(frame.sequence, frontier, frame.sample_rate_hz, frame.volts)
 
     # --- out ---------------------------------------------------------------------------------
     def release(self, now_s: float, flush=False):

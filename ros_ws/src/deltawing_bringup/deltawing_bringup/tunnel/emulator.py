@@ -59,7 +59,8 @@ def _spline(t, y):
     if good.sum() < 4:
         raise ValueError('fewer than 4 valid samples to play')
     s = CubicSpline(t[good], y[good])
-    return lambda tq: s(np.asarray(tq, float))
+    lo, hi = t[good][0], t[good][-1]   # never extrapolated: outside the record, its first / last value
+    return lambda tq: s(np.clip(np.asarray(tq, float), lo, hi))
 
 
 def volts(cmap, signals, first_index, n):

@@ -79,6 +79,8 @@ class Ingest:
 
     def _chunks(self, channel, first, values, flush=False):
         start, parts = self._buf.get(channel.name, (first, []))
+        if start is None:   # flushed before any block came: nothing held
+            return []
         if values is not None:
             parts.append(values)
         data = np.concatenate(parts) if parts else np.zeros(0)

@@ -69,11 +69,15 @@ class CsvTail:
             return []
         data = np.array(rows, float)
         k_float = data[:, 0] * self.fs
-        k = np.rint(k_float).astype(np.int64)
-        off = np.abs(k_float - k) > 0.01
-        if off.any():
-            self._problem(f'{self.path}: {int(off.sum())} row(s) off the {self.fs:g} Hz sample grid by more than '
+        bad_time = ~np.isfinite(k_float)
+        k = np.rint(np.where(bad_time, 0.0, k_float)).astype(np.int64)
+        if bad_time.any():
+            self._problem(f'{self.path}: {int(bad_time.sum())} row(s) without a time; dropped')
+        off_grid = ~bad_time & (np.abs(k_float - k) > 0.01)
+        if off_grid.any():
+            self._problem(f'{self.path}: {int(off_grid.sum())} row(s) off the {self.fs:g} Hz sample grid by more than '
                           '1 % of a sample; dropped')
+        off = bad_time | off_grid
         keep = ~off
         if self.next_index is None and keep.any():
             self.next_index = int(k[keep][0])
