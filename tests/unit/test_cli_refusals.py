@@ -123,6 +123,17 @@ def _run_here(line, tmp_path):
 
 #: These go through real processes too (the one-line contract is the process's stderr and exit code).
 IN_PROCESSES = ('flutter --speeds 60:5:1', 'replay {file} --rate 0', 'flutter --no-such-option')
+#: Commands that start ROS before they refuse: only as processes (never rclpy in the test process).
+PROCESS_ONLY = [
+    ('ingest --map /no/such/map.yaml', 'no such file'),
+    ('ingest --map {file}', 'not valid YAML'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic garbage --duration 1', 'ROLE=sine:F_HZ:AMPLITUDE'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic ldv_velocity=sine:10:0.05 --duration 0.0001',
+     'not one sample'),
+    ('daq-sim --map channel_map_emulated.yaml --bag /no/such/bag', '/no/such/bag'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic ldv_velocity=sine:10:0.05 --duration 1 --drop 2',
+     'drop'),
+]
 
 
 @pytest.fixture(scope='module')
@@ -133,11 +144,13 @@ def corpus(ros_domain_id, tmp_path_factory):
     env, tmp = private_env(ros_domain_id), tmp_path_factory.mktemp('refusals')
     done = {b[0]: _run_here(b[0], tmp) for b in BAD}
     done.update({f'process: {line}': _run(line, env, tmp) for line in IN_PROCESSES})
+    done.update({f'process: {line}': _run(line, env, tmp) for line, _ in PROCESS_ONLY})
     done['tmp'] = tmp
     return done
 
 
-CASES = BAD + [(f'process: {line}', dict((b[0], b[1]) for b in BAD)[line]) for line in IN_PROCESSES]
+CASES = BAD + [(f'process: {line}', dict((b[0], b[1]) for b in BAD)[line]) for line in IN_PROCESSES] + \
+    [(f'process: {line}', words.format(file=FILE)) for line, words in PROCESS_ONLY]
 
 
 @pytest.mark.parametrize('line,names', CASES, ids=[b[0] for b in CASES])

@@ -16,6 +16,7 @@ import time
 
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
+from deltawing_contract.interfaces import message_class
 from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.node import declare_parameters, run_node
 from deltawing_contract.parameters import ParameterError
@@ -24,13 +25,10 @@ from deltawing_contract.status import State
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from std_msgs.msg import Float32, Float32MultiArray, Float64, Float64MultiArray
 
 from .tunnel import channel_map
 from .tunnel.emulator import Datagrams, signals_from_bag, synthetic_signals, volts
 
-STD_TYPES = {'std_msgs/msg/Float64': Float64, 'std_msgs/msg/Float32': Float32,
-             'std_msgs/msg/Float64MultiArray': Float64MultiArray, 'std_msgs/msg/Float32MultiArray': Float32MultiArray}
 
 
 class DaqSimNode(Node):
@@ -67,7 +65,7 @@ class DaqSimNode(Node):
             self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 8 << 20)
             self.where = f'udp://{self.target[0]}:{self.target[1]}'
         else:
-            self.pubs = {c.index: (self.create_publisher(STD_TYPES[c.type], c.topic, qos.publisher(topics.WING_STATE)),
+            self.pubs = {c.index: (self.create_publisher(message_class(c.type), c.topic, qos.publisher(topics.WING_STATE)),
                                    c.type) for c in cmap.channels if c.topic}
             if not self.pubs:
                 raise ValueError(f'{cmap.path}: transport topics needs a topic: for every channel')
@@ -112,7 +110,7 @@ class DaqSimNode(Node):
             return
         self.net.sequence += 1
         for index, (pub, kind) in self.pubs.items():
-            cls = STD_TYPES[kind]
+            cls = message_class(kind)
             if kind.endswith('MultiArray'):
                 pub.publish(cls(data=block[:, index].tolist()))
             else:

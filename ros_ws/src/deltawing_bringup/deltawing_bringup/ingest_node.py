@@ -24,13 +24,14 @@ from delta_wing_msgs.msg import ChannelChunk, GustChunk, IngestStatus, Vibromete
 from deltawing_contract import qos, topics
 from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.gate import StartGate
+from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters, run_node
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import split
 from deltawing_contract.status import State
 from rclpy.duration import Duration
 from rclpy.node import Node
-from std_msgs.msg import Float32, Float32MultiArray, Float64, Float64MultiArray
+from std_msgs.msg import Float64MultiArray
 
 from .tunnel import channel_map
 from .tunnel.assembler import Assembler
@@ -39,8 +40,6 @@ from .tunnel.ingest import Ingest
 from .tunnel.sources import ChannelStreams, CsvTail
 from vibrometer.node import record_message
 
-STD_TYPES = {'std_msgs/msg/Float64': Float64, 'std_msgs/msg/Float32': Float32,
-             'std_msgs/msg/Float64MultiArray': Float64MultiArray, 'std_msgs/msg/Float32MultiArray': Float32MultiArray}
 
 
 class UdpReceiver:
@@ -126,7 +125,7 @@ class IngestNode(Node):
             return
         self.address = 'topics ' + ', '.join(c.topic for c in cmap.channels)
         for c in cmap.channels:
-            kind = STD_TYPES[c.type]
+            kind = message_class(c.type)
             self.create_subscription(kind, c.topic, lambda m, k=c.index: self._on_sample(k, m),
                                      qos.subscription(topics.WING_STATE))
 
@@ -306,7 +305,7 @@ def run(args) -> int:
     for key, value in (('port', args.port), ('bind', args.bind), ('csv_path', args.csv)):
         if value is not None:
             ros += ['-p', f'{key}:={value}']
-    return run_node(IngestNode, ['ingest', *ros])
+    return run_node(IngestNode, ['ingest', *ros], prog='rig ingest')
 
 
 if __name__ == '__main__':

@@ -27,7 +27,7 @@ def declare_parameters(node, name: str = None) -> dict:
     return check(name, values)
 
 
-def run_node(node_class, args=None) -> int:
+def run_node(node_class, args=None, prog=None) -> int:
     """main() of a rig node: init, spin until Ctrl-C/SIGTERM/shutdown, clean up; the exit code.
 
     A node that cannot start with its parameters or configuration (ValueError, ParameterError,
@@ -42,7 +42,7 @@ def run_node(node_class, args=None) -> int:
         pass
     except (ParameterError, ValueError, OSError) as exc:
         if node is None:
-            print(f'{getattr(node_class, "NODE_NAME", node_class.__name__)}: cannot start: {exc}',
+            print(f'{prog or getattr(node_class, "NODE_NAME", node_class.__name__)}: cannot start: {exc}',
                   file=sys.stderr, flush=True)
             return 2
         raise

@@ -18,8 +18,12 @@ from . import frame
 
 def signals_from_bag(bag, cmap):
     """(duration_s, {role: callable t -> SI values}) of a rig bag."""
+    from ..bag.reader import BagError
     from ..run_analysis import read_run
-    run = read_run(bag)
+    try:
+        run = read_run(bag)
+    except BagError as exc:   # a node refuses a bad parameter with a ValueError (one line)
+        raise ValueError(str(exc)) from None
     if 'gust_rad' not in run:
         raise ValueError(f'{bag}: no /gust in the bag: the emulator plays a rig bag\'s gust and response')
     fs = run['fs']
