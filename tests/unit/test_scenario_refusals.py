@@ -48,6 +48,7 @@ BAD_PARAMETERS = [
     ('gust_generator', "{config_yaml: '{mode: tornado}', airspeed_mps: 20.0}", 'config_yaml: gust config'),
     ('gust_generator', "{config_yaml: '[1, 2]', airspeed_mps: 20.0}", 'a gust config must be a YAML mapping'),
     ('gust_generator', "{config_yaml: '{mode: harmonic, frequency_hz: -3}', airspeed_mps: 20.0}", 'config_yaml'),
+    ('gust_generator', "{config_yaml: '{mode: harmonic, frequncy_hz: 3}', airspeed_mps: 20.0}", "frequncy_hz: unknown key"),
     ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 59.0}",
      'the gust generator runs at 59 m/s but the plant at 20 m/s'),
     ('gust_generator', "{config_file: harmonic.yaml, airspeed_mps: 20.0, box_length_m: 0}", 'box_length_m'),

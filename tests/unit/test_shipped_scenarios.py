@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from deltawing_bringup.launch.scenario import NODE_MODULES, load
-from gust_generator.node import _config_path
+from gust_generator.config import resolve as _config_path
 from gust_generator.sources.factory import build_source
 
 TOP = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

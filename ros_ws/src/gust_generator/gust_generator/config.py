@@ -23,6 +23,12 @@ def config_dir() -> Path:
                             'GUST_GENERATOR_CONFIG_DIR')
 
 
+def resolve(name) -> str:
+    """A gust config path, or the bare name of a file in the config directory (rsc.yaml)."""
+    name = os.fspath(name)
+    return name if os.path.sep in name else str(config_dir() / name)
+
+
 def mode_file(mode: str) -> Path:
     """Parameter file of a mode: config/<mode with '-' as '_'>.yaml (rsc-sweep -> rsc.yaml)."""
     name = 'rsc' if mode == 'rsc-sweep' else mode.replace('-', '_')

@@ -32,15 +32,9 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from gust_generator.config import config_dir, load_yaml
+from gust_generator.config import load_text, load_yaml, resolve
 from gust_generator.flow import FlowControl
 from gust_generator.stream import GustStream
-
-
-def _config_path(name):
-    """A config file path, or a bare name of a file in gust_generator's config directory."""
-    import os
-    return name if os.path.sep in name else str(config_dir() / name)
 
 
 class GustGeneratorNode(Node):
@@ -49,7 +43,7 @@ class GustGeneratorNode(Node):
     def __init__(self):
         super().__init__(self.NODE_NAME)
         p = declare_parameters(self)   # deltawing_contract/parameters.py: names, types, ranges
-        config = yaml.safe_load(p['config_yaml']) if p['config_yaml'] else load_yaml(_config_path(p['config_file']))
+        config = load_text(p['config_yaml']) if p['config_yaml'] else load_yaml(resolve(p['config_file']))
         self.box_length_m = p['box_length_m']
         self.max_airspeed_mps = p['max_airspeed_mps']
         self.airspeed = p['airspeed_mps']

@@ -37,17 +37,14 @@ def _loads(what, spec, key, build):
 
 
 def _gust(spec, p):
-    import yaml
-
-    from gust_generator.config import config_dir, load_yaml
+    from gust_generator.config import load_text, load_yaml, resolve
     from gust_generator.stream import GustStream
 
     def build():
         if p['config_yaml']:
-            config = yaml.safe_load(p['config_yaml'])
+            config = load_text(p['config_yaml'])
         else:
-            name = p['config_file']
-            path = name if os.path.sep in name else str(config_dir() / name)
+            path = resolve(p['config_file'])
             if not os.path.isfile(path):
                 raise OSError(f'no such gust config file {path}')
             config = load_yaml(path)
