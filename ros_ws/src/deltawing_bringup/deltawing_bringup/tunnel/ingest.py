@@ -3,7 +3,7 @@
 Blocks come from the assembler (UDP), the topic reader or the CSV tail: (first sample index, volts
 (n, C), NaN where lost). Each channel is calibrated (channel_map.Channel.to_si) and goes to:
 - the gust probe -> gust chunks (GustChunk fields) of records.chunk_s, at the DAQ rate, with the
-  airspeed of the airspeed channel (mean over the chunk) or the map's nominal airspeed;
+  airspeed of the airspeed channel (mean over the latest block) or the map's nominal airspeed;
 - each LDV channel -> VibrometerRecords (ldv.LdvRecords: the vibrometer library's own sampler),
   with the gust probe as reference;
 - every other channel -> channel chunks (ChannelChunk fields).
@@ -99,9 +99,5 @@ class Ingest:
         self._seq[kind] = seq + 1
         c = Chunk(kind, channel, seq, int(first), self.fs, values)
         if kind == 'gust':
-            c.airspeed_mps = self._airspeed(first, values.size)
+            c.airspeed_mps = self.u_now if self.u_now is not None else float(self.cmap.airspeed_mps)
         return c
-
-    def _airspeed(self, first, n):
-        """The airspeed: the airspeed channel's mean over the latest block, else the map's nominal one."""
-        return self.u_now if self.u_now is not None else float(self.cmap.airspeed_mps)
