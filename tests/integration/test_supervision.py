@@ -142,7 +142,7 @@ def test_second_launch_on_a_used_domain_is_refused(tmp_path, ros_env):
                                  '--domain-id', domain], env=ros_env, capture_output=True, text=True, timeout=60)
         assert second.returncode == 2, second.stdout + second.stderr
         assert second.stderr.count('\n') == 1 and f'ROS_DOMAIN_ID {domain} is in use' in second.stderr
-        assert 'other node(s) (/' in second.stderr and 'Traceback' not in second.stderr
+        assert 'another rig run (launcher pid ' in second.stderr and 'Traceback' not in second.stderr
         assert 'started' not in second.stdout
         assert first.p.poll() is None
     finally:

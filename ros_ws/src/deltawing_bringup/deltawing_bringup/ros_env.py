@@ -57,3 +57,43 @@ def private_env(domain_id=None, base=None) -> dict:
     env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
     env['PYTHONUNBUFFERED'] = '1'
     return env
+
+
+LOCK_DIR = os.path.join('/tmp', 'deltawing-rig-domains')   # fixed: every user's runs on this host see it
+
+
+class DomainLock:
+    """A run's claim on its domain on this host: an flock the kernel drops when the launcher dies.
+
+    DDS discovery alone can miss a run that has just started on a loaded machine (seen in CI: a
+    second run joined a domain 1.5 s of probing had found empty); the lock cannot be missed."""
+
+    def __init__(self, domain_id: int, lock_dir: str = LOCK_DIR):
+        self.domain_id = int(domain_id)
+        self.path = os.path.join(lock_dir, f'{self.domain_id}.lock')
+        self.fd = None
+
+    def acquire(self) -> str:
+        """'' if this process now holds the domain, else who holds it ('launcher pid N')."""
+        import fcntl
+        os.makedirs(os.path.dirname(self.path), exist_ok=True)
+        try:
+            os.chmod(os.path.dirname(self.path), 0o1777)
+        except OSError:
+            pass   # made by another user: already shared
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.read(fd, 64).decode(errors='replace').strip() or '?'
+            os.close(fd)
+            return f'launcher pid {holder}'
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        self.fd = fd
+        return ''
+
+    def release(self):
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None

@@ -106,21 +106,32 @@ class Launcher:
         self.failed = []
         self._stop = False
         self.signal_name = None
+        self.domain_lock = None   # held for the whole run (claim_domain)
 
     def claim_domain(self, tries=10):
-        """Make sure no other participants are on the run's domain (ScenarioError if asked-for and taken)."""
+        """Make sure no other run or participant is on the run's domain (ScenarioError if asked-for
+        and taken): this host's domain lock first (cannot miss a run that has just started), then
+        DDS discovery (other hosts' or non-rig participants)."""
         from ..domain_probe import nodes_on_domain
+        from ..ros_env import DomainLock
         for _ in range(tries):
             domain = int(self.env['ROS_DOMAIN_ID'])
-            others = nodes_on_domain(domain)
-            if not others:
+            lock = DomainLock(domain)
+            holder = lock.acquire()
+            # a held lock: its run's nodes are there, wait long enough to name them
+            others = nodes_on_domain(domain, **({'wait_s': 5.0} if holder else {}))
+            if not holder and not others:
+                self.domain_lock = lock
                 return domain
+            lock.release()
             listed = ", ".join(others[:6]) + (" ..." if len(others) > 6 else "")
+            who = ' and '.join(x for x in (f'another rig run ({holder})' if holder else '',
+                                           f'{len(others)} other node(s) ({listed})' if others else '') if x)
             if self.domain_fixed:
-                raise ScenarioError(f'ROS_DOMAIN_ID {domain} is in use by {len(others)} other node(s) ({listed}); '
+                raise ScenarioError(f'ROS_DOMAIN_ID {domain} is in use by {who}; '
                                     'two runs on one domain would mix their topics: give another --domain-id')
             new = pick_domain_id()
-            say(f'ROS_DOMAIN_ID {domain} is in use ({listed}); moving to {new}')
+            say(f'ROS_DOMAIN_ID {domain} is in use ({who}); moving to {new}')
             self.env['ROS_DOMAIN_ID'] = str(new)
         raise ScenarioError(f'no free ROS domain found in {tries} tries; give one with --domain-id')
 
