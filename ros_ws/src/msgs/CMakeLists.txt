@@ -17,6 +17,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PlantProgress.msg"
   "msg/ChannelChunk.msg"
   "msg/IngestStatus.msg"
+  "msg/TwinResidual.msg"
+  "msg/FlutterMargin.msg"
   "srv/SetAirspeed.srv"
   "srv/SetGust.srv"
   "srv/SetScan.srv"

@@ -124,6 +124,13 @@ NODES = {
               min=-1.0, max=1.0),
         _time('stall_timeout_s', 2.0, "no gust chunk for this long while running: FAULT 'waiting for gust'; 0 = never"),
         _GATE[0],
+        Param('damping_ratio', 'float', None, 'modal damping ratio of every mode (structure.yaml damping_ratio)',
+              min=0.0, max=1.0),
+        # the digital twin (docs/twin.md)
+        Param('follow', 'bool', False, 'follower: driven by a measured gust stream at its own rate (resampled to '
+                                       'U/dx), at its measured airspeed, no back-pressure on the source'),
+        Param('namespace', 'str', '', "publish wing state, mode shapes, progress under this namespace ('/model')"),
+        _time('max_lag_s', 1.0, 'follower: further behind the stream than this (wall clock): WARNING, then resync'),
     ),
     'gust_generator': (
         Param('config_file', 'str', 'rsc.yaml', 'gust config: a file of gust_generator/config or a path'),
@@ -153,6 +160,10 @@ NODES = {
         Param('seed', 'int', None, 'seed of noise and dropouts (vibrometer.yaml instrument.seed)', min=0,
               max=2**63 - 1),
         Param('flutter_frequency_hz', 'float', 0.0, 'omega_F for v/(h omega_F); 0 = from ModeShapes', 'Hz', min=0.0),
+        # the digital twin's model vibrometer (docs/twin.md)
+        Param('namespace', 'str', '', "read wing state and mode shapes, publish records under this namespace ('/model')"),
+        Param('follow_records', 'bool', False, 'model vibrometer: sample at the points and times of the measured '
+                                               '/vibrometer/records instead of its own scan'),
     ),
     'replay': (
         Param('bag', 'str', '', 'bag directory or .mcap file to replay'),
@@ -194,6 +205,24 @@ NODES = {
         Param('float64', 'bool', False, 'send float64 samples (default float32, as most DAQ cards)'),
         *_GATE,
         Param('gate_node', 'str', '', "the start gate counts only this node's readers (e.g. 'ingest'); '' = any"),
+    ),
+    'twin_residuals': (
+        Param('bound', 'float', 0.1, 'disagreement above this is a WARNING (docs/twin.md: |log(rms ratio)| and '
+                                     'the H1 error near the response peak)', min=0.0, min_exclusive=True),
+        Param('nperseg', 'int', 256, 'Welch segment length of the PSD and H1', 'samples', min=16, max=65536),
+        _time('pair_timeout_s', 10.0, 'a measured record without its model record for this long is reported lost'),
+        Param('warn_after', 'int', 3, 'this many records in a row above the bound raise the WARNING', min=1,
+              max=1000),
+    ),
+    'flutter_monitor': (
+        _time('window_s', 30.0, 'sliding identification window at one airspeed'),
+        _time('settle_s', 2.0, 'after an airspeed change, skip this long before the window starts'),
+        Param('band_hz', 'float[]', [3.0, 45.0], 'frequency band of the identification', 'Hz', min=0.0,
+              max_items=2),
+        Param('air_density_kg_m3', 'float', 1.225, 'air density for the dynamic pressure', 'kg/m^3', min=0.0,
+              min_exclusive=True, max=10.0),
+        _time('update_period_s', 2.0, 'how often (stream time) the estimate is redone'),
+        Param('nperseg', 'int', 512, 'Welch segment length of H1', 'samples', min=64, max=65536),
     ),
     'rerun_bridge': (
         Param('save', 'str', '', 'save the dashboard to this .rrd file'),

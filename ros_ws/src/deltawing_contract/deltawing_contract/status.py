@@ -13,10 +13,11 @@ class State(enum.IntEnum):
     DIVERGED = 3
     FAULT = 4
     HOLDING = 5   # a source waits on purpose (batch timeline hold): not a stall, not finished
+    WARNING = 6   # working, but something is off (the twin disagrees with the tunnel, the follower lags)
 
 
 #: States in which a node is still working on its stream.
-ACTIVE = frozenset({State.RUNNING, State.SWEEPING, State.HOLDING})
+ACTIVE = frozenset({State.RUNNING, State.SWEEPING, State.HOLDING, State.WARNING})
 #: States that end a run (with the node's reason).
 FAILED = frozenset({State.DIVERGED, State.FAULT})
 

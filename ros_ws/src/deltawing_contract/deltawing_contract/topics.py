@@ -33,6 +33,25 @@ VIBROMETER_RESULTS = Topic('/vibrometer/results', MSGS + 'ScanPointResult', dept
 #: Tunnel ingest: calibrated DAQ channels other than the gust probe and the LDV, and what it lost.
 TUNNEL_CHANNELS = Topic('/tunnel/channels', MSGS + 'ChannelChunk', depth=1000, keep_all_readers=True)
 INGEST_STATS = Topic('/ingest/stats', MSGS + 'IngestStatus', depth=1, latched=True)
+#: The digital twin (docs/twin.md): the follower plant and its vibrometer publish the rig's own topics
+#: under this namespace (/model/wing_state, /model/mode_shapes, /model/vibrometer/records).
+MODEL_NAMESPACE = '/model'
+
+
+def in_namespace(topic: Topic, namespace: str) -> Topic:
+    """The same topic (type, QoS) under a namespace ('' = itself): '/model' + '/wing_state'."""
+    ns = namespace.rstrip('/')
+    if ns and not ns.startswith('/'):
+        ns = '/' + ns
+    return Topic(ns + topic.name, topic.type, topic.depth, topic.latched, topic.keep_all_readers) if ns else topic
+
+
+MODEL_WING_STATE = in_namespace(WING_STATE, MODEL_NAMESPACE)
+MODEL_MODE_SHAPES = in_namespace(MODE_SHAPES, MODEL_NAMESPACE)
+MODEL_RECORDS = in_namespace(VIBROMETER_RECORDS, MODEL_NAMESPACE)
+#: Measured versus predicted, one per measured record; the flutter-margin monitor's estimates.
+TWIN_RESIDUALS = Topic('/twin/residuals', MSGS + 'TwinResidual', depth=1000, keep_all_readers=True)
+FLUTTER_MARGIN = Topic('/flutter_margin', MSGS + 'FlutterMargin', depth=100, latched=True)
 STATUS_TYPE = MSGS + 'RigStatus'
 
 #: Node name -> its RigStatus topic (latched, depth 1). The plant reports on /plant/status.
@@ -44,6 +63,8 @@ STATUS_TOPICS = {
     'rerun_bridge': '/rerun_bridge/status',
     'ingest': '/ingest/status',
     'daq_sim': '/daq_sim/status',
+    'twin_residuals': '/twin/status',
+    'flutter_monitor': '/flutter_margin/status',
 }
 
 
@@ -63,4 +84,5 @@ SET_SCAN = ('delta_wing_msgs/srv/SetScan', '/vibrometer/set_scan')
 
 #: The rig's data topics, for tools that list or check them.
 DATA_TOPICS = (GUST, WING_STATE, MODE_SHAPES, PLANT_PROGRESS, CLOCK, VIBROMETER_RECORDS, VIBROMETER_RESULTS,
-               TUNNEL_CHANNELS, INGEST_STATS)
+               TUNNEL_CHANNELS, INGEST_STATS, MODEL_WING_STATE, MODEL_MODE_SHAPES, MODEL_RECORDS, TWIN_RESIDUALS,
+               FLUTTER_MARGIN)

@@ -7,6 +7,8 @@ uint8 STATE_DIVERGED=3
 uint8 STATE_FAULT=4
 # A source waits on purpose (a batch timeline hold): neither a stall nor the end of its stream.
 uint8 STATE_HOLDING=5
+# Working, but something is off (the twin disagrees with the tunnel beyond its bound, the follower lags).
+uint8 STATE_WARNING=6
 
 # header.stamp: time of the report (simulation time where the node has one).
 std_msgs/Header header

@@ -33,6 +33,8 @@ NODE_MODULES = {
     'replay': 'deltawing_bringup.replay',   # a bag in place of the plant (plant-less profile)
     'ingest': 'deltawing_bringup.ingest_node',   # real tunnel data in (docs/tunnel.md)
     'daq_sim': 'deltawing_bringup.daq_sim',      # the DAQ stream emulator (the tunnel, emulated)
+    'twin_residuals': 'deltawing_bringup.twin_residuals_node',    # measured vs model (docs/twin.md)
+    'flutter_monitor': 'deltawing_bringup.flutter_monitor_node',  # flutter margin from measured data
 }
 TOP_KEYS = {'name', 'description', 'pacing', 'duration_s', 'nodes', 'timeline', 'stop_when'}
 NODE_KEYS = {'parameters', 'module', 'required'}
