@@ -16,3 +16,12 @@ def map_values(values, lo: float, hi: float, table: np.ndarray) -> np.ndarray:
     out = table[np.nan_to_num(idx, nan=0).astype(np.int64)]
     out[~np.isfinite(v)] = 128
     return out
+
+
+#: Measured versus model overlays, and the two modes of the flutter-margin monitor (RGB).
+MEASURED = (31, 119, 180)    # matplotlib tab:blue
+MODEL = (255, 127, 14)       # tab:orange
+BOUND = (150, 150, 150)      # a configured limit
+WARNING = (214, 39, 40)      # tab:red
+MODES = ((44, 160, 44), (148, 103, 189))   # tab:green, tab:purple (lower-frequency mode first)
+AXES = (170, 170, 170)       # plot frame and ticks

@@ -11,7 +11,9 @@ fields of delta_wing_msgs, no ROS import here) and logs, on the simulation-time 
   everything so far, every spectra_period_s of simulation time (spectra.py), as bar charts on
   linear axes and on log-log axes with labelled frequency ticks (/spectra_loglog/<name>: a 2-D
   line in log coordinates, spectra.loglog, since Rerun plots have no log axis);
-- every node's RigStatus changes as a text log.
+- every node's RigStatus changes as a text log (FAULT and WARNING as warnings);
+- the digital twin (/model/..., /twin/residuals) and the flutter-margin monitor (/flutter_margin):
+  twin.py, in tabs of their own.
 Wing states that come before the mode shapes keep their frames until the shapes arrive.
 """
 from __future__ import annotations
@@ -25,9 +27,11 @@ from .colors import lut, map_values
 from .decimate import Decimator
 from .paths import E, LOGLOG_PATH, SIM_TIME
 from .spectra import RunningWelch, loglog
+from .twin import TwinMixin
 
 STATE_NAMES = {int(s): s.name for s in State}
-STATE_LEVELS = {int(State.DIVERGED): rr.TextLogLevel.ERROR, int(State.FAULT): rr.TextLogLevel.WARN}
+STATE_LEVELS = {int(State.DIVERGED): rr.TextLogLevel.ERROR, int(State.FAULT): rr.TextLogLevel.WARN,
+                int(State.WARNING): rr.TextLogLevel.WARN}
 MESH_FPS = 40.0       # plate frames per second of simulation time: pass band to 16 Hz (first mode
                       # 7.5 Hz linear, 12.5 Hz stiffened resonance of the demo) without aliasing
 EXAGGERATION = 30.0   # plate deflection scale in the 3-D view: w/h = 1 shows as 7 cm on the 38 cm plate
@@ -39,7 +43,7 @@ PENDING_FRAMES_MAX = 2000   # frames kept while waiting for the mode shapes (~50
 stamp_s = seconds
 
 
-class Dashboard:
+class Dashboard(TwinMixin):
     def __init__(self, recording: rr.RecordingStream, mesh_fps: float = MESH_FPS, exaggeration: float = EXAGGERATION,
                  w_over_h_limit: float = W_OVER_H_LIMIT, spectra_period_s: float = 2.0, spectra_fmax_hz: float = 60.0,
                  nperseg_plant: int = 2048, nperseg_vibrometer: int = 256):
@@ -63,6 +67,7 @@ class Dashboard:
         self.counts = {'gust': 0, 'wing_state': 0, 'mode_shapes': 0, 'vibrometer_record': 0,
                        'scan_result': 0, 'status': 0, 'mesh_frames': 0, 'spectra_updates': 0}
         self._wh_lut, self._rms_lut = lut('RdBu_r'), lut('viridis')
+        self._twin_init(LOGLOG_FMIN_HZ)   # twin.py: the model, the residuals, the flutter margin
         self.rec.log('/plate', rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
 
     # --- helpers -------------------------------------------------------------------------------
