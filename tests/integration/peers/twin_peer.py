@@ -1,0 +1,97 @@
+"""A DDS peer of the twin_residuals test. `pub`: once the node and the watcher are matched,
+publishes rigtest.twin_records.pairs() (measured on /vibrometer/records, predicted on
+/model/vibrometer/records). `watch OUT MAX_S`: records every TwinResidual and every /twin/status
+change until the node reports IDLE after a residual (or MAX_S), then writes OUT (JSON)."""
+import json
+import sys
+import time
+
+import rclpy
+from delta_wing_msgs.msg import RigStatus, TwinResidual, VibrometerRecord
+from deltawing_contract import qos, topics
+from deltawing_contract.stamps import split
+from rclpy.duration import Duration
+
+from rigtest.twin_records import pairs
+
+
+def _message(d):
+    m = VibrometerRecord()
+    m.header.stamp.sec, m.header.stamp.nanosec = split(d['first_sample_index'] / d['sample_rate_hz'])
+    m.header.frame_id = topics.FRAME_ID
+    m.sequence, m.scan_point_index, m.scan_point_id = d['sequence'], d['scan_point_index'], d['scan_point_id']
+    m.position.x, m.position.y, m.position.z = d['position']
+    m.direction.z = 1.0
+    m.sample_rate_hz, m.first_sample_index = d['sample_rate_hz'], d['first_sample_index']
+    m.velocity_mps, m.reference_angle_rad = d['velocity_mps'].tolist(), d['reference_angle_rad'].tolist()
+    m.status, m.status_reason = d['status'], d['status_reason']
+    return m
+
+
+def publish(node, limit_s):
+    pub_m = node.create_publisher(VibrometerRecord, topics.VIBROMETER_RECORDS.name,
+                                  qos.publisher(topics.VIBROMETER_RECORDS))
+    pub_p = node.create_publisher(VibrometerRecord, topics.MODEL_RECORDS.name, qos.publisher(topics.MODEL_RECORDS))
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end and not (pub_m.get_subscription_count() and pub_p.get_subscription_count()
+                                          and node.count_subscribers(topics.TWIN_RESIDUALS.name)):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(0.3)   # let the matches complete
+    for measured, model in pairs():
+        pub_m.publish(_message(measured))
+        if model is not None:
+            pub_p.publish(_message(model))
+    for pub in (pub_m, pub_p):
+        pub.wait_for_all_acked(Duration(seconds=5.0))
+    print('published', flush=True)
+    return 0
+
+
+def watch(node, out, limit_s):
+    got = {'residuals': [], 'statuses': []}
+
+    scalars = ('sequence', 'measured_sequence', 'model_sequence', 'scan_point_id', 'first_sample_index',
+               'n_samples', 'measured_rms_mps', 'model_rms_mps', 'rms_ratio', 'residual_rms_mps', 'disagreement',
+               'bound', 'warning')
+    arrays = ('frequency_hz', 'measured_psd', 'model_psd', 'h1_measured_mag', 'h1_model_mag',
+              'h1_measured_phase_rad', 'h1_model_phase_rad', 'coherence_measured', 'coherence_model')
+
+    def on_residual(m):
+        r = {k: getattr(m, k) for k in scalars}   # json writes NaN as NaN
+        r.update({k: [float(x) for x in getattr(m, k)] for k in arrays})
+        got['residuals'].append(r)
+
+    def on_status(m):
+        if not got['statuses'] or (got['statuses'][-1]['state'], got['statuses'][-1]['reason']) != (m.state, m.reason):
+            got['statuses'].append({'state': int(m.state), 'reason': m.reason, 'sim_time_s': m.sim_time_s})
+
+    node.create_subscription(TwinResidual, topics.TWIN_RESIDUALS.name, on_residual,
+                             qos.subscription(topics.TWIN_RESIDUALS))
+    status = topics.status_topic('twin_residuals')
+    node.create_subscription(RigStatus, status.name, on_status, qos.subscription(status, depth=20))
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if got['residuals'] and got['statuses'] and got['statuses'][-1]['state'] == RigStatus.STATE_IDLE:
+            break
+    with open(out, 'w') as f:
+        json.dump(got, f)
+    return 0
+
+
+def main():
+    rclpy.init()
+    node = rclpy.create_node(f'twin_peer_{sys.argv[1]}')
+    try:
+        if sys.argv[1] == 'pub':
+            return publish(node, float(sys.argv[2]))
+        return watch(node, sys.argv[2], float(sys.argv[3]))
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())
