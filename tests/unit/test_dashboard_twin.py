@@ -220,7 +220,7 @@ def test_flutter_margin_plots_and_predicted_speed(tmp_path):
     assert np.allclose(ay + by * p[:, 1], [1.0, 0.8, 0.6, 0.4], atol=1e-4)
     assert dash.counts['flutter_margin'] == 8 and len(dash.fm_points) == 4
     assert len(r.blueprints) == 2   # the default, then the one with the tab (sent once)
-    names = _view_names(path, r.blueprints[-1])
+    names = [n for b in r.blueprints for n in _view_names(path, b)]
     assert any(n.startswith('damping ratio vs airspeed') for n in names), names
     assert not any(n.startswith('LDV velocity') for n in names), names    # no twin tab: no twin messages
 
@@ -252,3 +252,47 @@ def test_a_run_without_twin_messages_keeps_the_rig_layout(tmp_path):
     names = _view_names(path, r.blueprints[0])
     assert 'vibrometer velocity [m/s]' in names and not any('vs model' in n or 'airspeed' in n for n in names), names
     assert not any(e.startswith(('/twin', '/flutter')) for e in r.entities()), r.entities()
+
+
+def test_bag2rrd_tells_the_model_streams_from_the_measured_ones(tmp_path):
+    """Reference: the records written to the bag. /model/vibrometer/records has the measured
+    records' type and sample indices: bag2rrd routes it by name to the model series, so the
+    measured series holds the measured samples only (by type alone the model's would be taken
+    as re-sent measured records and dropped); residuals and flutter estimates reach their views."""
+    from rclpy.serialization import serialize_message
+
+    from deltawing_bringup.bag.writer import BagWriter
+    from deltawing_bringup.bag2rrd import convert
+    from deltawing_bringup.dashboard.outputs import Outputs
+    from deltawing_contract import topics
+    rng = np.random.default_rng(3)
+    bag, out = tmp_path / 'bag', tmp_path / 'twin.rrd'
+    meas, model = [], []
+    f = np.arange(129) * 1.0
+    with BagWriter(str(bag)) as w:
+        for topic in (topics.VIBROMETER_RECORDS, topics.MODEL_RECORDS, topics.TWIN_RESIDUALS, topics.FLUTTER_MARGIN):
+            w.add_topic(topic.name, topic.type)
+        for seq in range(3):
+            t = 1.0 + seq
+            v = rng.standard_normal(N) * 0.01
+            meas.append(v), model.append(0.5 * v)
+            ns = int(t * 1e9)
+            w.write(topics.VIBROMETER_RECORDS.name, bytes(serialize_message(_record(seq, t, v))), log_time_ns=ns)
+            w.write(topics.MODEL_RECORDS.name, bytes(serialize_message(_record(seq, t, 0.5 * v))), log_time_ns=ns + 1)
+            res = _residual(seq, t, f, 1e-6 / (1 + f ** 2), 0.1)
+            w.write(topics.TWIN_RESIDUALS.name, bytes(serialize_message(res)), log_time_ns=ns + 2)
+        # speeds used never empty: rosbags cannot read an empty float64[] before another field as
+        # Fast-CDR writes it (GustChunk.msg)
+        fm = _margin(3.0, 20.0, [0.05, 0.08], [0.002, 0.004], [7.5, 12.5], 1.0, used=[(20.0, 1.0)])
+        w.write(topics.FLUTTER_MARGIN.name, bytes(serialize_message(fm)), log_time_ns=int(3.5e9))
+    dash = convert(bag, Outputs(save=str(out)), progress=False)
+    dash.rec.disconnect()
+    c = dash.counts
+    assert not dash.problems, dash.problems
+    assert (c['vibrometer_record'], c['model_record'], c['twin_residual'], c['flutter_margin']) == (3, 3, 3, 1)
+    r = Rrd(out)
+    assert np.array_equal(r.series(E['vib'])[1], np.concatenate(meas))
+    assert np.array_equal(r.series(T['model_vib'])[1], np.concatenate(model))
+    assert np.array_equal(r.series(T['rms_ratio'])[1], [1.0, 2.0, 3.0])
+    names = [n for b in r.blueprints for n in _view_names(out, b)]
+    assert any(n.startswith('LDV velocity') for n in names) and any(n.startswith('damping ratio') for n in names)

@@ -3,7 +3,8 @@
 Reads the bag with the rig's bag reader (bag/contents.py: message definitions from the bag itself,
 so no ROS is needed; a damaged bag gives what it holds and names the damage), in log time order, and feeds every rig message to dashboard.Dashboard: the code of the live bridge, so a
 bag looks exactly as the run did. Adds what rerun's own MCAP loader cannot: the deformed plate,
-the spectra, the scan map, the blueprint. --serve / --spawn show it instead of (or besides)
+the spectra, the scan map, the blueprint, the twin's and the flutter monitor's views (the model's
+/model/... topics have the rig's own types: they are told apart by name, TOPIC_HANDLERS). --serve / --spawn show it instead of (or besides)
 writing the file.
 """
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from deltawing_contract import topics
 from deltawing_contract.stamps import seconds
 
 from .dashboard.logger import EXAGGERATION, MESH_FPS
@@ -18,7 +20,12 @@ from .dashboard.outputs import Outputs, open_recording
 
 # topic type (last part) -> Dashboard method
 HANDLERS = {'GustChunk': 'gust', 'WingStateChunk': 'wing_state', 'ModeShapes': 'mode_shapes',
-            'VibrometerRecord': 'vibrometer_record', 'ScanPointResult': 'scan_result', 'RigStatus': 'status'}
+            'VibrometerRecord': 'vibrometer_record', 'ScanPointResult': 'scan_result', 'RigStatus': 'status',
+            'TwinResidual': 'twin_residual', 'FlutterMargin': 'flutter_margin'}
+#: topics whose type alone does not say what they are: the digital twin's model streams carry the rig's
+#: own types under /model (None: not shown; the model's mode shapes are not the measured plate's)
+TOPIC_HANDLERS = {topics.MODEL_RECORDS.name: 'model_vibrometer_record',
+                  topics.MODEL_WING_STATE.name: 'model_wing_state', topics.MODEL_MODE_SHAPES.name: None}
 
 
 def _sim_time(msg):
@@ -43,7 +50,9 @@ def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_opti
     except BagError as exc:
         raise ValueError(str(exc)) from None
     kinds = {name: info.type.rsplit('/', 1)[-1] for name, info in contents.topics.items()
-             if info.type.startswith('delta_wing_msgs/') and info.type.rsplit('/', 1)[-1] in HANDLERS}
+             if info.type.startswith('delta_wing_msgs/') and info.type.rsplit('/', 1)[-1] in HANDLERS
+             and TOPIC_HANDLERS.get(name, '') is not None}
+    method = {name: TOPIC_HANDLERS.get(name) or HANDLERS[kind] for name, kind in kinds.items()}
     if not kinds:
         raise ValueError(f'{bag}: no delta_wing_msgs topics (found: {", ".join(sorted(contents.topics)) or "none"})')
     name = path.name if path.is_dir() else path.stem
@@ -57,7 +66,7 @@ def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_opti
         try:
             msg = decode(raw.data, contents.topics[raw.topic].type)
             if until_s is None or kind == 'ModeShapes' or (_sim_time(msg) or 0.0) <= until_s:
-                getattr(dash, HANDLERS[kind])(msg)
+                getattr(dash, method[raw.topic])(msg)
         except Exception as exc:  # noqa: BLE001 - one bad message is named and skipped, the rest is shown
             dash.problems.append(f'{raw.topic} at log time {raw.log_time_ns * 1e-9:.6f} s: {type(exc).__name__}: {exc}')
         if bar:
@@ -124,7 +133,10 @@ def run(args) -> int:
     print(f'{c["wing_state"]} wing-state chunks, {c["gust"]} gust chunks, {c["vibrometer_record"]} vibrometer '
           f'records, {c["scan_result"]} scan results, {c["status"]} status reports -> {c["mesh_frames"]} plate '
           f'frames at {dash.decimator.fps if dash.decimator else float("nan"):.2f} fps, '
-          f'{c["spectra_updates"]} spectra updates, {dash.sim_time_s:.2f} s of simulation time')
+          f'{c["spectra_updates"]} spectra updates, {dash.sim_time_s:.2f} s of simulation time'
+          + ''.join(f', {c[k]} {what}' for k, what in (('model_record', 'model records'),
+                                                       ('twin_residual', 'twin residuals'),
+                                                       ('flutter_margin', 'flutter-margin estimates')) if c[k]))
     if args.out:
         print(f'wrote {args.out} (open with: rerun {args.out})')
     if args.serve or args.spawn:

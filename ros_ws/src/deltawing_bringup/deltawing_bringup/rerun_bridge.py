@@ -2,8 +2,10 @@
 
 A thin adapter: every message goes as it is to dashboard.Dashboard, the library bag2rrd uses too,
 so a live run and its bag look the same. Subscribes /gust, /wing_state, /mode_shapes
-(transient-local), /vibrometer/records, /vibrometer/results and every RigStatus topic it
-discovers (*/status). Publishes /rerun_bridge/status: last_sequence is the last /wing_state
+(transient-local), /vibrometer/records, /vibrometer/results, the digital twin's
+/model/vibrometer/records, /model/wing_state and /twin/residuals, the flutter-margin monitor's
+/flutter_margin (their tabs appear with their first message) and every RigStatus topic it
+discovers (*/status: /twin/status and /flutter_margin/status too). Publishes /rerun_bridge/status: last_sequence is the last /wing_state
 sequence logged (what a backlog check compares with the plant's), sim_time_s the time reached.
 Outputs (parameters): save (an .rrd path), serve (gRPC server + web viewer, ports grpc_port /
 web_port, a taken one replaced by a free one; both bind 127.0.0.1 unless `bind` names another
@@ -17,8 +19,8 @@ import sys
 import time
 
 import rclpy
-from delta_wing_msgs.msg import (GustChunk, ModeShapes, RigStatus, ScanPointResult, VibrometerRecord,
-                                 WingStateChunk)
+from delta_wing_msgs.msg import (FlutterMargin, GustChunk, ModeShapes, RigStatus, ScanPointResult, TwinResidual,
+                                 VibrometerRecord, WingStateChunk)
 from deltawing_contract import qos, topics
 from deltawing_contract.lifetime import die_with_parent
 from deltawing_contract.node import declare_parameters
@@ -65,7 +67,12 @@ class BridgeNode(Node):
                                     (topics.WING_STATE, WingStateChunk, self.dash.wing_state),
                                     (topics.MODE_SHAPES, ModeShapes, self.dash.mode_shapes),
                                     (topics.VIBROMETER_RECORDS, VibrometerRecord, self.dash.vibrometer_record),
-                                    (topics.VIBROMETER_RESULTS, ScanPointResult, self.dash.scan_result)):
+                                    (topics.VIBROMETER_RESULTS, ScanPointResult, self.dash.scan_result),
+                                    # the digital twin and the flutter-margin monitor (dashboard/twin.py)
+                                    (topics.MODEL_RECORDS, VibrometerRecord, self.dash.model_vibrometer_record),
+                                    (topics.MODEL_WING_STATE, WingStateChunk, self.dash.model_wing_state),
+                                    (topics.TWIN_RESIDUALS, TwinResidual, self.dash.twin_residual),
+                                    (topics.FLUTTER_MARGIN, FlutterMargin, self.dash.flutter_margin)):
             self.create_subscription(kind, topic.name, self._cb(topic.name, method), qos.subscription(topic))
         self.status_topics = set()
         self.own_status = topics.status_topic(NAME)
@@ -99,10 +106,14 @@ class BridgeNode(Node):
         t = d.sim_time_s
         m.header.stamp.sec, m.header.stamp.nanosec = split(t)
         m.node = NAME
-        m.state = int(State.RUNNING if d.counts['wing_state'] and not final else State.IDLE)
         c = d.counts
+        m.state = int(State.RUNNING if (c['wing_state'] or c['model_wing_state']) and not final else State.IDLE)
+        twin = ', '.join(f'{c[k]} {what}' for k, what in (('model_record', 'model records'),
+                                                          ('twin_residual', 'residuals'),
+                                                          ('flutter_margin', 'flutter estimates')) if c[k])
         m.reason = (f"{'stopped; ' if final else ''}{c['wing_state']} wing-state, {c['gust']} gust, "
                     f"{c['vibrometer_record']} records, {c['mesh_frames']} plate frames"
+                    f"{f', {twin}' if twin else ''}"
                     f"{f', {self.n_errors} messages not shown' if self.n_errors else ''}")
         m.sim_time_s = t
         m.last_sequence = d.last_wing_sequence or 0
