@@ -1,0 +1,436 @@
+"""Flutter margin from measured data alone (issue 17, part 3): no model, only the gust probe and
+the vibrometer's response, as a test engineer steps the tunnel's airspeed towards flutter.
+
+1. FRF. Over a sliding window at one airspeed (records of the current airspeed only, the first
+   settle_s after a change skipped), the H1 estimator of the velocity per gust-probe angle:
+   H1 = sum_k conj(X_k) Y_k / sum_k |X_k|^2 over Hann-windowed, mean-removed segments of nperseg
+   samples (50 % overlap) cut from the window's contiguous runs of records (a segment never spans
+   a gap in first_sample_index), with the coherence.
+2. Modes. sdypy-EMA's LSCF on H1 (deltawing_bringup.modal.identify: automatic stabilisation
+   diagram, LSFD residues), frf_form 'mobility'. The flutter pair is the two lowest modes with a
+   significant peak contribution |A_k| / |Re p_k| (>= SIGNIFICANT of the largest), tracked from
+   the previous airspeed by nearest frequency. Defaults measured on the linear plant (4 seeds,
+   20-36 m/s): band 3-60 Hz, 2048-sample segments (8 s, 0.125 Hz lines) over a 40 s window keep
+   the frequency within 1.6 % and the damping within 7 %; 3-45 Hz (mode 4 at 67 Hz outside
+   either) or 1024-sample segments let the heavily damped mode 1 (zeta 0.35 at 34 m/s) drift by
+   2-6 % in frequency (H1 leakage bias and LSCF sensitivity). Reported frequency: the damped one, Im p / 2 pi (as `rig flutter`'s
+   branches and as the margin needs); damping ratio zeta = -Re p / |p|.
+   Standard uncertainty: the spread over N_SUB contiguous sub-windows, std / sqrt(N_SUB).
+3. Margin. Zimmerman & Weissenburger (1964, "Prediction of flutter onset speed based on flight
+   testing at subcritical speeds", J. Aircraft 1(4) 190-202) define the margin of a binary system
+   from Routh's criterion on the quartic of its two modes, s^4 + A3 s^3 + A2 s^2 + A1 s + A0 =
+   (s^2 + 2 b1 s + P1)(s^2 + 2 b2 s + P2), P_i = b_i^2 + w_i^2 (b_i = -Re p_i decay rates, w_i =
+   Im p_i rad/s):  F = A2 A1 / A3 - (A1 / A3)^2 - A0 (Routh's determinant over A3^2), which is
+   zero when a root pair reaches the imaginary axis and, for a two-degree-of-freedom system with
+   q-independent damping, exactly quadratic in the dynamic pressure q. In the roots it expands to
+     F = 4 b1 b2 [ S - r D + (D / (b1 + b2))^2 ],  S = (P1 + P2)/2, D = (P2 - P1)/2,
+     r = (b2 - b1)/(b2 + b1)
+   (the unit test checks it against the polynomial coefficients). The often-quoted form
+   [D^2 + 4 b1 b2 (W + 2 B^2) - (r D + 2 B^2)^2], W = (w1^2 + w2^2)/2, B = (b1 + b2)/2, equals it
+   only when b1 = b2 and does not vanish when one mode is undamped, so it is not used here.
+   Its uncertainty: first-order propagation of the modes' standard uncertainties (central
+   differences).
+4. Extrapolation. F against q = rho U^2 / 2 over the airspeeds so far: a weighted quadratic
+   (>= 3 airspeeds) or a line (2), solved for the first zero beyond the last airspeed; the
+   predicted flutter speed U_F = sqrt(2 q_F / rho), its 1-sigma interval the 16th and 84th
+   percentiles of a Monte Carlo over the margins' uncertainties (seeded, deterministic).
+
+Plain numpy/scipy/sdypy; no ROS. The node (flutter_monitor_node.py) is a thin adapter.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Identification defaults (the node's parameters override band and nperseg).
+BAND_HZ = (3.0, 60.0)
+NPERSEG = 2048
+MAX_ORDER = 30          # LSCF orders 2 .. 60
+SIGNIFICANT = 0.05      # peak contribution relative to the largest mode's
+N_SUB = 3               # sub-windows for the standard uncertainty
+MIN_SEGMENTS = 5        # fewer Welch segments in the window: no identification
+N_MONTE_CARLO = 2000
+
+
+# ---------------------------------------------------------------------------------------------
+# the Zimmerman-Weissenburger margin
+# ---------------------------------------------------------------------------------------------
+
+def zw_margin(w1, b1, w2, b2):
+    """Zimmerman-Weissenburger flutter margin F [rad^4/s^4] of the roots -b_i +/- i w_i (w rad/s,
+    b decay rates 1/s): A2 A1 / A3 - (A1 / A3)^2 - A0 of their quartic, in closed form (module doc)."""
+    w1, b1, w2, b2 = (np.asarray(x, float) for x in (w1, b1, w2, b2))
+    p1, p2 = b1 ** 2 + w1 ** 2, b2 ** 2 + w2 ** 2
+    S, D, bs = (p1 + p2) / 2, (p2 - p1) / 2, b1 + b2
+    return 4 * b1 * b2 * (S - (b2 - b1) / bs * D + (D / bs) ** 2)
+
+
+def pole_of(frequency_hz, damping_ratio) -> complex:
+    """The pole p = -b + i w of a mode given its damped frequency [Hz] and damping ratio."""
+    w = 2 * np.pi * float(frequency_hz)
+    z = float(damping_ratio)
+    return complex(-z * w / math.sqrt(max(1e-12, 1 - z * z)), w)
+
+
+def margin_of(frequency_hz, damping_ratio) -> float:
+    """F of two modes given as damped frequencies [Hz] and damping ratios."""
+    p1, p2 = pole_of(frequency_hz[0], damping_ratio[0]), pole_of(frequency_hz[1], damping_ratio[1])
+    return float(zw_margin(p1.imag, -p1.real, p2.imag, -p2.real))
+
+
+def margin_std(frequency_hz, damping_ratio, frequency_std_hz, damping_ratio_std) -> float:
+    """First-order (central-difference) propagation of the modes' standard uncertainties into F."""
+    x = np.array([*frequency_hz, *damping_ratio], float)
+    sd = np.array([*frequency_std_hz, *damping_ratio_std], float)
+    var = 0.0
+    for i in range(4):
+        h = 1e-6 * max(abs(x[i]), 1e-3)
+        up, dn = x.copy(), x.copy()
+        up[i] += h
+        dn[i] -= h
+        d = (margin_of(up[:2], up[2:]) - margin_of(dn[:2], dn[2:])) / (2 * h)
+        var += (d * sd[i]) ** 2
+    return float(math.sqrt(var))
+
+
+# ---------------------------------------------------------------------------------------------
+# H1 and the modes
+# ---------------------------------------------------------------------------------------------
+
+def segment_spectra(runs, nperseg: int):
+    """Per-segment cross and auto spectra of contiguous (reference, velocity) runs: (freq, Sxy,
+    Sxx, Syy), each (n_segments, n_freq), Hann, mean removed, 50 % overlap (scale arbitrary: H1
+    and coherence are ratios)."""
+    nperseg = int(nperseg)
+    win = np.hanning(nperseg + 1)[:-1] if nperseg > 1 else np.ones(1)   # periodic Hann (scipy's)
+    step = nperseg // 2
+    X, Y = [], []
+    for ref, vel in runs:
+        ref, vel = np.asarray(ref, float), np.asarray(vel, float)
+        for i0 in range(0, ref.size - nperseg + 1, step):
+            r, v = ref[i0:i0 + nperseg], vel[i0:i0 + nperseg]
+            X.append(np.fft.rfft((r - r.mean()) * win))
+            Y.append(np.fft.rfft((v - v.mean()) * win))
+    if not X:
+        return None
+    X, Y = np.array(X), np.array(Y)
+    return np.fft.rfftfreq(nperseg), np.conj(X) * Y, np.abs(X) ** 2, np.abs(Y) ** 2
+
+
+def h1_of(sxy, sxx, syy):
+    """H1 and coherence from (segment-summed or per-segment) spectra summed over axis 0."""
+    sxy, sxx, syy = np.sum(sxy, axis=0), np.sum(sxx, axis=0), np.sum(syy, axis=0)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        h1 = np.where(sxx > 0, sxy / sxx, 0.0)
+        coh = np.where(sxx * syy > 0, np.abs(sxy) ** 2 / (sxx * syy), 0.0)
+    return h1, coh
+
+
+def identify_modes(freq_hz, h1, band_hz=BAND_HZ, max_order: int = MAX_ORDER) -> list:
+    """Modes of one FRF by sdypy-EMA's LSCF (modal.identify): dicts with frequency_hz (damped),
+    natural_frequency_hz, damping_ratio, pole, weight (peak contribution |A| / |Re p|)."""
+    from ..modal import identify
+    res = identify(np.asarray(freq_hz, float), np.asarray(h1)[None, :], f_min=float(band_hz[0]),
+                   f_max=float(band_hz[1]), max_order=int(max_order))
+    out = []
+    shapes = np.asarray(res['shapes'])
+    for k, m in enumerate(res['modes']):
+        fn, z = m['frequency_hz'], m['damping_ratio']
+        p = complex(-z * 2 * np.pi * fn, 2 * np.pi * fn * math.sqrt(max(0.0, 1 - z * z)))
+        a = abs(shapes[0, k]) if shapes.size else 1.0
+        out.append({'frequency_hz': p.imag / (2 * np.pi), 'natural_frequency_hz': fn, 'damping_ratio': z,
+                    'pole': p, 'weight': float(a / max(-p.real, 1e-12))})
+    return sorted(out, key=lambda m: m['frequency_hz'])
+
+
+def pick_pair(modes, previous=None, significant: float = SIGNIFICANT):
+    """The flutter pair among identified modes: the two lowest significant ones, or (previous given:
+    the pair's frequencies at the last airspeed) the significant modes nearest to them."""
+    if not modes:
+        return None
+    wmax = max(m['weight'] for m in modes)
+    sig = [m for m in modes if m['weight'] >= significant * wmax]
+    if len(sig) < 2:
+        return None
+    if previous is None:
+        return sig[0], sig[1]
+    taken, pair = set(), []
+    for f_prev in previous:
+        cands = [(abs(m['frequency_hz'] - f_prev) / f_prev, i) for i, m in enumerate(sig) if i not in taken]
+        if not cands:
+            return None
+        i = min(cands)[1]
+        taken.add(i)
+        pair.append(sig[i])
+    return tuple(sorted(pair, key=lambda m: m['frequency_hz']))
+
+
+@dataclass
+class PairEstimate:
+    """The flutter pair at one airspeed: damped frequency [Hz], damping ratio, standard uncertainties."""
+    frequency_hz: list
+    damping_ratio: list
+    frequency_std_hz: list
+    damping_ratio_std: list
+    n_segments: int
+    coherence: float                      # mean coherence in the band
+    margin: float = float('nan')
+    margin_std: float = float('nan')
+
+
+def identify_pair(freq_hz, sxy, sxx, syy, band_hz=BAND_HZ, previous=None, max_order: int = MAX_ORDER,
+                  n_sub: int = N_SUB):
+    """The flutter pair from per-segment spectra (segment_spectra): the whole window's estimate,
+    its standard uncertainty from the spread over n_sub contiguous sub-windows. (estimate, reason)."""
+    n = sxy.shape[0]
+    if n < MIN_SEGMENTS:
+        return None, f'{n} Welch segments in the window (at least {MIN_SEGMENTS} needed)'
+    h1, coh = h1_of(sxy, sxx, syy)
+    band = (freq_hz >= band_hz[0]) & (freq_hz <= band_hz[1])
+    pair = pick_pair(identify_modes(freq_hz, h1, band_hz, max_order), previous)
+    if pair is None:
+        return None, 'fewer than two significant modes identified in the band'
+    f = [m['frequency_hz'] for m in pair]
+    z = [m['damping_ratio'] for m in pair]
+    subs = []
+    for idx in np.array_split(np.arange(n), n_sub):
+        h, _ = h1_of(sxy[idx], sxx[idx], syy[idx])
+        sp = pick_pair(identify_modes(freq_hz, h, band_hz, max_order), f)
+        if sp is not None:
+            subs.append([sp[0]['frequency_hz'], sp[1]['frequency_hz'], sp[0]['damping_ratio'], sp[1]['damping_ratio']])
+    if len(subs) >= 2:
+        sd = np.std(np.array(subs), axis=0, ddof=1) / math.sqrt(len(subs))
+    else:   # no spread available: a conservative 2 % / 20 % (the issue's tolerances)
+        sd = np.array([0.02 * f[0], 0.02 * f[1], 0.2 * z[0], 0.2 * z[1]])
+    est = PairEstimate(f, z, sd[:2].tolist(), sd[2:].tolist(), int(n), float(np.mean(coh[band])))
+    est.margin = margin_of(f, z)
+    est.margin_std = margin_std(f, z, est.frequency_std_hz, est.damping_ratio_std)
+    return est, f'{n} segments, mean coherence {est.coherence:.3f}'
+
+
+# ---------------------------------------------------------------------------------------------
+# extrapolation against dynamic pressure
+# ---------------------------------------------------------------------------------------------
+
+def dynamic_pressure(airspeed_mps, rho):
+    return 0.5 * float(rho) * np.asarray(airspeed_mps, float) ** 2
+
+
+def _zero_beyond(q, F, w, q_last):
+    """First zero of the weighted fit of F(q) (quadratic with >= 3 points, else a line) at q > q_last
+    (the earliest positive root if F is already negative there); NaN if none."""
+    deg = 2 if len(q) >= 3 else 1
+    c = np.polyfit(q, F, deg, w=w)
+    roots = np.roots(c)
+    roots = roots[np.isreal(roots)].real
+    ahead = roots[roots > q_last]
+    if ahead.size:
+        return float(ahead.min())
+    pos = roots[roots > 0]
+    return float(pos.max()) if pos.size and np.polyval(c, q_last) < 0 else float('nan')
+
+
+def extrapolate(airspeeds_mps, margins, margins_std, rho, n_mc: int = N_MONTE_CARLO, seed: int = 0):
+    """(U_F, low, high) [m/s]: F(q) fitted and solved for F = 0 beyond the last airspeed; the
+    interval from a Monte Carlo over the margins' standard uncertainties. NaNs with < 2 points."""
+    U = np.asarray(airspeeds_mps, float)
+    F = np.asarray(margins, float)
+    sd = np.asarray(margins_std, float)
+    nan = (float('nan'),) * 3
+    if U.size < 2:
+        return nan
+    scale = max(np.max(np.abs(F)), 1e-300)
+    q = dynamic_pressure(U, rho)
+    sd = np.where(np.isfinite(sd) & (sd > 0), sd, 0.05 * np.abs(F) + 1e-12 * scale)
+    w = 1.0 / np.maximum(sd / scale, 1e-6)
+    q_last = float(q.max())
+    qf = _zero_beyond(q, F / scale, w, q_last)
+    rng = np.random.default_rng(seed)
+    qs = np.array([_zero_beyond(q, (F + sd * rng.standard_normal(F.size)) / scale, w, q_last) for _ in range(n_mc)])
+    qs = qs[np.isfinite(qs) & (qs > 0)]
+
+    def speed(x):
+        return float(math.sqrt(2 * x / rho)) if np.isfinite(x) and x > 0 else float('nan')
+    if qs.size < 0.5 * n_mc:
+        return speed(qf), float('nan'), float('nan')
+    lo, hi = np.percentile(qs, [15.865, 84.135])
+    return speed(qf), speed(lo), speed(hi)
+
+
+# ---------------------------------------------------------------------------------------------
+# the monitor: records and airspeeds in, FlutterMargin fields out
+# ---------------------------------------------------------------------------------------------
+
+@dataclass
+class FlutterMarginEstimate:
+    """The fields of FlutterMargin.msg (ros_ws/src/msgs/msg/FlutterMargin.msg), SI units."""
+    stamp_s: float
+    sequence: int
+    airspeed_mps: float
+    dynamic_pressure_pa: float
+    window_s: float
+    n_records: int
+    frequency_hz: list
+    damping_ratio: list
+    frequency_std_hz: list
+    damping_ratio_std: list
+    margin: float
+    margin_std: float
+    margin_normalised: float
+    predicted_flutter_speed_mps: float
+    predicted_flutter_speed_low_mps: float
+    predicted_flutter_speed_high_mps: float
+    speeds_used_mps: list
+    margins_used: list
+    valid: bool
+    reason: str
+
+
+@dataclass
+class _Record:
+    t0: float
+    first: int
+    fs: float
+    velocity: np.ndarray
+    reference: np.ndarray
+
+    @property
+    def t_end(self):
+        return self.t0 + self.velocity.size / self.fs
+
+
+@dataclass
+class _Segment:
+    """One airspeed: from t_start [s] on; its latest valid pair estimate."""
+    airspeed: float
+    t_start: float
+    estimate: PairEstimate | None = None
+    records: list = field(default_factory=list)
+
+
+class FlutterMonitor:
+    """Sliding-window identification per airspeed and the extrapolated flutter speed.
+
+    add_airspeed(t, U) with the /gust chunks (stream time of their first sample, airspeed);
+    add_record(...) with every valid vibrometer record; estimate(t_now) when an update is due."""
+
+    def __init__(self, window_s=40.0, settle_s=2.0, band_hz=BAND_HZ, air_density_kg_m3=1.225,
+                 nperseg=NPERSEG, max_order=MAX_ORDER):
+        self.window_s, self.settle_s = float(window_s), float(settle_s)
+        self.band_hz = (float(band_hz[0]), float(band_hz[1]))
+        self.rho, self.nperseg, self.max_order = float(air_density_kg_m3), int(nperseg), int(max_order)
+        self.segments: list[_Segment] = []
+        self.sequence = 0
+
+    # --- in ------------------------------------------------------------------------------------
+    def add_airspeed(self, t_s: float, airspeed_mps: float) -> None:
+        U = float(airspeed_mps)
+        if not (np.isfinite(U) and U > 0):
+            return
+        if not self.segments or abs(self.segments[-1].airspeed - U) > 1e-6:
+            if self.segments:   # a record running into the change is not of the old airspeed alone
+                old = self.segments[-1]
+                old.records = [r for r in old.records if r.t_end <= float(t_s) + 1e-9]
+            self.segments.append(_Segment(U, float(t_s)))
+
+    def add_record(self, t_first_s, first_sample_index, sample_rate_hz, velocity_mps, reference_angle_rad) -> str:
+        """'' when taken, else why not (no reference, NaN samples, before any airspeed)."""
+        v, r = np.asarray(velocity_mps, float), np.asarray(reference_angle_rad, float)
+        if v.size < 16 or r.size != v.size:
+            return 'too short or reference of another length'
+        if not (np.all(np.isfinite(v)) and np.all(np.isfinite(r))):
+            return 'NaN samples (dropouts or no reference channel)'
+        seg = self._segment_at(float(t_first_s))
+        if seg is None:
+            return 'before the first airspeed'
+        rec = _Record(float(t_first_s), int(first_sample_index), float(sample_rate_hz), v, r)
+        if rec.t0 < seg.t_start + self.settle_s:
+            return ''
+        seg.records.append(rec)
+        t_cut = rec.t_end - self.window_s - 1.0     # keep what the window can still use
+        while seg.records and seg.records[0].t_end < t_cut:
+            seg.records.pop(0)
+        return ''
+
+    def _segment_at(self, t):
+        for seg in reversed(self.segments):
+            if t >= seg.t_start - 1e-9:
+                return seg
+        return None
+
+    # --- the estimate ----------------------------------------------------------------------------
+    def _runs(self, seg, t_end):
+        recs = [r for r in seg.records if r.t_end <= t_end + 1e-9 and r.t0 >= t_end - self.window_s - 1e-9]
+        runs, cur, nxt = [], None, None
+        for r in sorted(recs, key=lambda r: r.first):
+            if cur is not None and r.first == nxt and r.fs == cur[2]:
+                cur[0].append(r.reference)
+                cur[1].append(r.velocity)
+            else:
+                cur = ([r.reference], [r.velocity], r.fs)
+                runs.append(cur)
+            nxt = r.first + r.velocity.size
+        return [(np.concatenate(a), np.concatenate(b)) for a, b, _ in runs], len(recs), \
+            (runs[0][2] if runs else float('nan'))
+
+    def _previous_pair(self, seg):
+        i = self.segments.index(seg)
+        for s in reversed(self.segments[:i]):
+            if s.estimate is not None:
+                return s.estimate.frequency_hz
+        return None
+
+    def estimate(self, t_now: float) -> FlutterMarginEstimate | None:
+        """The estimate at stream time t_now (the current airspeed's window ends there); None before
+        any airspeed is known."""
+        if not self.segments:
+            return None
+        seg = self.segments[-1]
+        runs, n_rec, fs = self._runs(seg, t_now)
+        reason, est = '', None
+        spectra = segment_spectra(runs, self.nperseg) if runs else None
+        if spectra is None:
+            reason = (f'{n_rec} records at {seg.airspeed:g} m/s after the settle time: not one Welch segment '
+                      f'of {self.nperseg} samples yet')
+        else:
+            fr, sxy, sxx, syy = spectra
+            freq = fr * fs
+            if self.band_hz[1] > freq[-1]:
+                reason = f'band up to {self.band_hz[1]:g} Hz above the records\' Nyquist frequency {freq[-1]:g} Hz'
+            else:
+                try:
+                    est, reason = identify_pair(freq, sxy, sxx, syy, self.band_hz, self._previous_pair(seg),
+                                                self.max_order)
+                except Exception as exc:   # an ill-conditioned fit is a bad window, not a crash
+                    est, reason = None, f'identification failed: {type(exc).__name__}: {exc}'
+        if est is not None:
+            seg.estimate = est
+        used = [s for s in self.segments if s.estimate is not None]
+        speeds = [s.airspeed for s in used]
+        margins = [s.estimate.margin for s in used]
+        sds = [s.estimate.margin_std for s in used]
+        uf, lo, hi = extrapolate(speeds, margins, sds, self.rho)
+        cur = est or PairEstimate([], [], [], [], 0, float('nan'))
+        first = used[0].estimate.margin if used else float('nan')
+        self.sequence += 1
+        return FlutterMarginEstimate(
+            stamp_s=float(t_now), sequence=self.sequence, airspeed_mps=seg.airspeed,
+            dynamic_pressure_pa=float(dynamic_pressure(seg.airspeed, self.rho)),
+            window_s=float(min(self.window_s, max(0.0, t_now - seg.t_start - self.settle_s))), n_records=n_rec,
+            frequency_hz=list(cur.frequency_hz), damping_ratio=list(cur.damping_ratio),
+            frequency_std_hz=list(cur.frequency_std_hz), damping_ratio_std=list(cur.damping_ratio_std),
+            margin=float(cur.margin), margin_std=float(cur.margin_std),
+            margin_normalised=float(cur.margin / first) if est is not None and first else float('nan'),
+            predicted_flutter_speed_mps=uf, predicted_flutter_speed_low_mps=lo, predicted_flutter_speed_high_mps=hi,
+            speeds_used_mps=speeds, margins_used=margins, valid=est is not None, reason=reason)
+
+    def per_speed(self) -> list:
+        """[{airspeed_mps, frequency_hz, damping_ratio, ... margin}] of every airspeed with an estimate."""
+        return [{'airspeed_mps': s.airspeed, 'frequency_hz': list(s.estimate.frequency_hz),
+                 'damping_ratio': list(s.estimate.damping_ratio),
+                 'frequency_std_hz': list(s.estimate.frequency_std_hz),
+                 'damping_ratio_std': list(s.estimate.damping_ratio_std),
+                 'margin': s.estimate.margin, 'margin_std': s.estimate.margin_std}
+                for s in self.segments if s.estimate is not None]
