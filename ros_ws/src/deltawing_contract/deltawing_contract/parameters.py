@@ -218,8 +218,8 @@ NODES = {
     'flutter_monitor': (
         _time('window_s', 40.0, 'sliding identification window at one airspeed (twin/flutter_margin.py)'),
         _time('settle_s', 2.0, 'after an airspeed change, skip this long before the window starts'),
-        Param('band_hz', 'float[]', [3.0, 45.0], 'frequency band of the identification', 'Hz', min=0.0,
-              max_items=2),
+        Param('band_hz', 'float[]', [3.0, 60.0], 'frequency band of the identification (below mode 4, 67 Hz)', 'Hz',
+              min=0.0, max_items=2),
         Param('air_density_kg_m3', 'float', 1.225, 'air density for the dynamic pressure', 'kg/m^3', min=0.0,
               min_exclusive=True, max=10.0),
         _time('update_period_s', 2.0, 'how often (stream time) the estimate is redone'),
