@@ -39,3 +39,20 @@ def pairs():
             model.update(status=2, status_reason='model gap: no gust for 0.4 s')
         out.append((measured, None if i == 4 else model))
     return out
+
+
+def message(d):
+    """The VibrometerRecord of a record dict."""
+    from delta_wing_msgs.msg import VibrometerRecord
+    from deltawing_contract import topics
+    from deltawing_contract.stamps import split
+    m = VibrometerRecord()
+    m.header.stamp.sec, m.header.stamp.nanosec = split(d['first_sample_index'] / d['sample_rate_hz'])
+    m.header.frame_id = topics.FRAME_ID
+    m.sequence, m.scan_point_index, m.scan_point_id = d['sequence'], d['scan_point_index'], d['scan_point_id']
+    m.position.x, m.position.y, m.position.z = d['position']
+    m.direction.z = 1.0
+    m.sample_rate_hz, m.first_sample_index = d['sample_rate_hz'], d['first_sample_index']
+    m.velocity_mps, m.reference_angle_rad = d['velocity_mps'].tolist(), d['reference_angle_rad'].tolist()
+    m.status, m.status_reason = d['status'], d['status_reason']
+    return m

@@ -9,23 +9,9 @@ import time
 import rclpy
 from delta_wing_msgs.msg import RigStatus, TwinResidual, VibrometerRecord
 from deltawing_contract import qos, topics
-from deltawing_contract.stamps import split
 from rclpy.duration import Duration
 
-from rigtest.twin_records import pairs
-
-
-def _message(d):
-    m = VibrometerRecord()
-    m.header.stamp.sec, m.header.stamp.nanosec = split(d['first_sample_index'] / d['sample_rate_hz'])
-    m.header.frame_id = topics.FRAME_ID
-    m.sequence, m.scan_point_index, m.scan_point_id = d['sequence'], d['scan_point_index'], d['scan_point_id']
-    m.position.x, m.position.y, m.position.z = d['position']
-    m.direction.z = 1.0
-    m.sample_rate_hz, m.first_sample_index = d['sample_rate_hz'], d['first_sample_index']
-    m.velocity_mps, m.reference_angle_rad = d['velocity_mps'].tolist(), d['reference_angle_rad'].tolist()
-    m.status, m.status_reason = d['status'], d['status_reason']
-    return m
+from rigtest.twin_records import message, pairs
 
 
 def publish(node, limit_s):
@@ -38,9 +24,9 @@ def publish(node, limit_s):
         rclpy.spin_once(node, timeout_sec=0.05)
     time.sleep(0.3)   # let the matches complete
     for measured, model in pairs():
-        pub_m.publish(_message(measured))
+        pub_m.publish(message(measured))
         if model is not None:
-            pub_p.publish(_message(model))
+            pub_p.publish(message(model))
     for pub in (pub_m, pub_p):
         pub.wait_for_all_acked(Duration(seconds=5.0))
     print('published', flush=True)
