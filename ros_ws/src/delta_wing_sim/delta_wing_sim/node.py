@@ -18,7 +18,10 @@ nonlinear, inplane_option and config_file (plant.yaml and overrides of it); flut
 at the measurement point, Plant.disturb_w_over_h: the small disturbance that lets the LCO above
 flutter grow without a gust); stall_timeout_s (no gust chunk for this long while running: status
 FAULT 'waiting for gust', the plant holds and invents nothing; the next in-order chunk resumes it);
-start_after_subscribers (the start gate).
+start_after_subscribers (the start gate); damping_ratio (modal damping of every mode in place of
+structure.yaml's, both modes). follow=true: the follower of the digital twin (follow_node.py,
+docs/twin.md) in place of the lockstep loop; namespace puts /wing_state, /mode_shapes and
+/plant/progress under it ('/model'), in either mode.
 """
 import time
 
@@ -39,6 +42,62 @@ from rosgraph_msgs.msg import Clock
 
 from delta_wing_sim.lockstep import GustPiece, Lockstep
 from delta_wing_sim.plant import PlantConfig, build_plant
+from delta_wing_sim.structure.params import load_structure_params
+
+
+def plant_from_parameters(p):
+    """The plant of the node's parameters: plant.yaml (+ form, nonlinear, inplane_option) and
+    structure.yaml (+ damping_ratio), started as initial_w_over_h says, its time loop loaded."""
+    overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option') if p[k] is not None}
+    config = PlantConfig.from_yaml(p['config_file'] or None, **overrides)
+    structure = None
+    if p['damping_ratio'] is not None:
+        structure = load_structure_params(damping_ratio=p['damping_ratio'])
+    plant = build_plant(p['airspeed_mps'], config=config, structure=structure)
+    if p['initial_w_over_h']:
+        plant.disturb_w_over_h(p['initial_w_over_h'])
+    plant.warm_up()
+    return plant
+
+
+def wing_state_message(plant, sequence, first_step, gust_sequence, t_row0_s, q, q_dot, w_m, w_dot, gust):
+    """The WingStateChunk of plant steps first_step.. (row k: the state after that step, at
+    t_row0_s + k dt)."""
+    m = WingStateChunk()
+    m.header.stamp = stamp(t_row0_s)
+    m.header.frame_id = topics.FRAME_ID
+    m.sequence = int(sequence)
+    m.first_step_index = int(first_step)
+    m.gust_sequence = int(gust_sequence)
+    m.airspeed_mps = float(plant.U)
+    m.dt_s = plant.dt
+    m.n_modes = plant.n
+    m.q = np.asarray(q).ravel().tolist()
+    m.q_dot = np.asarray(q_dot).ravel().tolist()
+    m.measurement_x_m, m.measurement_y_m = (float(v) for v in plant.model.measurement_point_m)
+    m.w_m = np.asarray(w_m).tolist()
+    m.w_dot_mps = np.asarray(w_dot).tolist()
+    m.gust_angle_rad = np.asarray(gust).tolist()
+    m.thickness_m = plant.h
+    return m
+
+
+def mode_shapes_message(model, flutter_hz):
+    x, y = model.mesh_points
+    m = ModeShapes()
+    m.header.frame_id = topics.FRAME_ID
+    m.n_modes, m.n_points = model.n_modes, int(x.size)
+    m.x_m, m.y_m = x.tolist(), y.tolist()
+    m.triangles = model.mesh_triangles.T.astype(np.uint32).ravel().tolist()
+    m.shapes = model.mode_values(x, y).ravel().tolist()
+    sx, sy = model.mode_slopes(x, y)
+    m.slopes_x, m.slopes_y = sx.ravel().tolist(), sy.ravel().tolist()
+    m.natural_frequencies_hz = [float(f) for f in model.frequencies_hz]
+    m.damping_ratios = [float(z) for z in model.damping_ratio]
+    m.thickness_m, m.youngs_modulus_pa = float(model.thickness_m), float(model.youngs_modulus_pa)
+    m.density_kg_m3 = float(model.density_kg_m3)
+    m.flutter_frequency_hz = float(flutter_hz)
+    return m
 
 
 class PlantNode(Node):
@@ -47,22 +106,23 @@ class PlantNode(Node):
     def __init__(self):
         super().__init__(self.NODE_NAME)
         p = declare_parameters(self)   # deltawing_contract/parameters.py: names, types, ranges
-        overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option') if p[k] is not None}
-        config = PlantConfig.from_yaml(p['config_file'] or None, **overrides)
-        self.plant = build_plant(p['airspeed_mps'], config=config)
-        if p['initial_w_over_h']:
-            self.plant.disturb_w_over_h(p['initial_w_over_h'])
-        self.plant.warm_up()
+        self.plant = plant_from_parameters(p)
+        self.flutter_hz = p['flutter_frequency_hz']
+        ns = p['namespace']
+        if p['follow']:
+            from delta_wing_sim.follow_node import FollowMode
+            self.follow = FollowMode(self, p)
+            return
         self.stall_timeout_s = p['stall_timeout_s']
         self.t_last_gust = None   # monotonic time of the last gust chunk
         self.lock = Lockstep(self.plant.U * self.plant.dt, MAX_AIRSPEED_MPS)
         self.sim_time_s = 0.0     # stream time of the next gust sample the plant needs
         self.sequence = 0
-        self.flutter_hz = p['flutter_frequency_hz']
-        pub = self.create_publisher
-        self.pub_state = pub(WingStateChunk, topics.WING_STATE.name, qos.publisher(topics.WING_STATE))
-        self.pub_modes = pub(ModeShapes, topics.MODE_SHAPES.name, qos.publisher(topics.MODE_SHAPES))
-        self.pub_progress = pub(PlantProgress, topics.PLANT_PROGRESS.name, qos.publisher(topics.PLANT_PROGRESS))
+        pub, t = self.create_publisher, {k: topics.in_namespace(v, ns) for k, v in (
+            ('state', topics.WING_STATE), ('modes', topics.MODE_SHAPES), ('progress', topics.PLANT_PROGRESS))}
+        self.pub_state = pub(WingStateChunk, t['state'].name, qos.publisher(t['state']))
+        self.pub_modes = pub(ModeShapes, t['modes'].name, qos.publisher(t['modes']))
+        self.pub_progress = pub(PlantProgress, t['progress'].name, qos.publisher(t['progress']))
         self.pub_clock = pub(Clock, topics.CLOCK.name, qos.publisher(topics.CLOCK))
         self.create_subscription(GustChunk, topics.GUST.name, self.on_gust, qos.subscription(topics.GUST))
         # the service awaits the generator's answer: both in a reentrant group, or the pending call
@@ -161,23 +221,9 @@ class PlantNode(Node):
 
     def publish_state(self, first, gust_seq, angle, r, t0_s):
         dt = self.plant.dt
-        m = WingStateChunk()
-        m.header.stamp = stamp(t0_s + dt)   # row k is the state after step first + k
-        m.header.frame_id = topics.FRAME_ID
-        m.sequence = self.sequence
-        m.first_step_index = first
-        m.gust_sequence = gust_seq
-        m.airspeed_mps = float(self.plant.U)
-        m.dt_s = dt
-        m.n_modes = self.plant.n
-        m.q = r.q.ravel().tolist()
-        m.q_dot = r.q_dot.ravel().tolist()
-        m.measurement_x_m, m.measurement_y_m = (float(v) for v in self.plant.model.measurement_point_m)
-        m.w_m = (r.w_over_h * self.plant.h).tolist()
-        m.w_dot_mps = r.w_dot_m_s.tolist()
-        m.gust_angle_rad = angle.tolist()
-        m.thickness_m = self.plant.h
-        self.pub_state.publish(m)
+        # row k is the state after step first + k
+        self.pub_state.publish(wing_state_message(self.plant, self.sequence, first, gust_seq, t0_s + dt, r.q,
+                                                  r.q_dot, r.w_over_h * self.plant.h, r.w_dot_m_s, angle))
         self.sequence += 1
         self.pub_clock.publish(Clock(clock=stamp(t0_s + r.n_steps * dt)))
 
@@ -191,22 +237,7 @@ class PlantNode(Node):
         self.pub_progress.publish(m)
 
     def publish_mode_shapes(self):
-        model = self.plant.model
-        x, y = model.mesh_points
-        m = ModeShapes()
-        m.header.frame_id = topics.FRAME_ID
-        m.n_modes, m.n_points = model.n_modes, int(x.size)
-        m.x_m, m.y_m = x.tolist(), y.tolist()
-        m.triangles = model.mesh_triangles.T.astype(np.uint32).ravel().tolist()
-        m.shapes = model.mode_values(x, y).ravel().tolist()
-        sx, sy = model.mode_slopes(x, y)
-        m.slopes_x, m.slopes_y = sx.ravel().tolist(), sy.ravel().tolist()
-        m.natural_frequencies_hz = [float(f) for f in model.frequencies_hz]
-        m.damping_ratios = [float(z) for z in model.damping_ratio]
-        m.thickness_m, m.youngs_modulus_pa = float(model.thickness_m), float(model.youngs_modulus_pa)
-        m.density_kg_m3 = float(model.density_kg_m3)
-        m.flutter_frequency_hz = self.flutter_hz
-        self.pub_modes.publish(m)
+        self.pub_modes.publish(mode_shapes_message(self.plant.model, self.flutter_hz))
 
     async def on_set_airspeed(self, request, response):
         """Validate, then let the gust generator re-time the stream; the plant follows the stream."""
@@ -228,6 +259,14 @@ class PlantNode(Node):
         else:
             self.get_logger().warning(response.reason)
         return response
+
+
+    def destroy_node(self):
+        follow = getattr(self, 'follow', None)
+        if follow is not None:
+            follow.stop()
+            follow.worker.join(timeout=2.0)
+        super().destroy_node()
 
 
 main = main_of(PlantNode)
