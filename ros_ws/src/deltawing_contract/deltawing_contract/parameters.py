@@ -130,7 +130,10 @@ NODES = {
         Param('follow', 'bool', False, 'follower: driven by a measured gust stream at its own rate (resampled to '
                                        'U/dx), at its measured airspeed, no back-pressure on the source'),
         Param('namespace', 'str', '', "publish wing state, mode shapes, progress under this namespace ('/model')"),
-        _time('max_lag_s', 1.0, 'follower: further behind the stream than this (wall clock): WARNING, then resync'),
+        _time('max_lag_s', 1.0, 'follower: further behind the newest measured sample than this (stream seconds): '
+                                'drop the backlog and resync to the newest (0 = never)'),
+        Param('airspeed_tolerance_mps', 'float', 0.1, 'follower: switch the plant to the measured airspeed when it '
+                                                      'differs by more than this', 'm/s', min=0.0),
     ),
     'gust_generator': (
         Param('config_file', 'str', 'rsc.yaml', 'gust config: a file of gust_generator/config or a path'),
