@@ -25,7 +25,8 @@ def test_summary_of_the_pairs():
     den = sum(np.sum(p['velocity_mps'] ** 2) for _, p in compared)
     assert s['measured_over_model_rms']['overall'] == pytest.approx(np.sqrt(num / den), rel=1e-12)
     assert s['measured_over_model_rms']['per_point'] == {'P0': pytest.approx(np.sqrt(num / den), rel=1e-12)}
-    assert (s['pairs'], s['compared'], s['not_compared'], s['lost'], s['above_bound'], s['warnings']) == (4, 3, 1, 1, 3, 1)
+    counts = ('pairs', 'compared', 'not_compared', 'lost', 'above_bound', 'warnings')
+    assert tuple(s[k] for k in counts) == (4, 3, 1, 1, 3, 1)
     assert s['bound'] == 0.1 and s['nperseg'] == 256 and s['warn_after'] == 3
     assert 0.9 < s['coherence_mean'] <= 1.0
     assert twin_summary(measured, []) is None
@@ -41,7 +42,8 @@ def test_a_twin_bag_gives_the_same_summary_and_a_png(tmp_path):
         for i, (m, p) in enumerate(pairs()):
             w.write('/vibrometer/records', bytes(serialize_message(message(m))), t + i * 10**8, sequence=i)
             if p is not None:
-                w.write('/model/vibrometer/records', bytes(serialize_message(message(p))), t + i * 10**8 + 1, sequence=i)
+                w.write('/model/vibrometer/records', bytes(serialize_message(message(p))), t + i * 10**8 + 1,
+                        sequence=i)
     got = read_twin(bag)
     assert len(got['measured']) == 5 and len(got['model']) == 4 and got['residuals'] == []
     s = twin_report(bag, tmp_path / 'out')

@@ -20,9 +20,10 @@ def publish(node, limit_s):
     pub_p = node.create_publisher(VibrometerRecord, topics.MODEL_RECORDS.name, qos.publisher(topics.MODEL_RECORDS))
     end = time.monotonic() + limit_s
     while time.monotonic() < end and not (pub_m.get_subscription_count() and pub_p.get_subscription_count()
-                                          and node.count_subscribers(topics.TWIN_RESIDUALS.name)):
+                                          and node.count_subscribers(topics.TWIN_RESIDUALS.name)
+                                          and node.count_publishers(topics.TWIN_RESIDUALS.name)):
         rclpy.spin_once(node, timeout_sec=0.05)
-    time.sleep(0.3)   # let the matches complete
+    time.sleep(0.5)   # the node's residual writer and the watcher's reader: let their match complete
     for measured, model in pairs():
         pub_m.publish(message(measured))
         if model is not None:
