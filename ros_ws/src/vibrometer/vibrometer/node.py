@@ -10,22 +10,35 @@ validated; a refused scan leaves the running one untouched.
 Parameters (deltawing_contract/parameters.py): config_file (default config/vibrometer.yaml);
 scan_mode (single | grid), grid_nx, grid_ny, noise_std_mps, seed override that file when given;
 flutter_frequency_hz (0: take it from ModeShapes).
+follow_records=true (the digital twin's model vibrometer, docs/twin.md; vibrometer.follow): reads
+<namespace>/mode_shapes and <namespace>/wing_state (the follower plant) and the measured
+/vibrometer/records, and publishes for each measured record the predicted one (same point,
+direction, samples and stamps; no noise, no dropouts; invalidated with the reason where the model
+cannot cover it) on <namespace>/vibrometer/records as soon as the model's state covers it. Its
+status time is the stream time up to which every measured record it holds has been answered; it
+goes IDLE 'stream ended' once the follower plant (/plant/status) says its stream ended and the
+records left are out and acknowledged.
 """
 import math
 
 import numpy as np
 from delta_wing_msgs.msg import ModeShapes, ScanPointResult, VibrometerRecord, WingStateChunk
 from delta_wing_msgs.srv import SetScan
+from delta_wing_msgs.msg import RigStatus
 from deltawing_contract import qos, topics
+from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
+from rclpy.duration import Duration
 from rclpy.node import Node
 
 from vibrometer import scan as scan_mod
 from vibrometer.config import build_schedule, load_config, settings_from_config
+from vibrometer.follow import MeasuredRecord, RecordPredictor
 from vibrometer.instrument import Vibrometer
+from vibrometer.scan import ScanPoint
 from vibrometer.shapes import mode_values_at
 from vibrometer.spectra import analyse_point
 
@@ -58,6 +71,9 @@ class VibrometerNode(Node):
                 self.config[section][key] = p[name]
         self.settings, self.schedule, self.spectrum = settings_from_config(self.config)
         self.flutter_hz = p['flutter_frequency_hz']
+        if p['follow_records']:
+            self.follow = FollowRecords(self, p['namespace'])
+            return
         self.shapes = None
         self.instrument = None
         self.backlog = []
@@ -182,6 +198,91 @@ class VibrometerNode(Node):
     def _progress(self):
         t = self.instrument.next_sample_index / self.settings.sample_rate_hz if self.instrument is not None else 0.0
         return t, self.sequence - 1
+
+
+class FollowRecords:
+    """The model vibrometer's ROS side: vibrometer.follow.RecordPredictor between the topics."""
+
+    def __init__(self, node, namespace):
+        self.node = node
+        self.predictor = None
+        self.backlog = []        # wing-state chunks and measured records before the mode shapes
+        self.ended = False
+        t = {k: topics.in_namespace(v, namespace) for k, v in (
+            ('modes', topics.MODE_SHAPES), ('state', topics.WING_STATE), ('records', topics.VIBROMETER_RECORDS))}
+        self.pub = node.create_publisher(VibrometerRecord, t['records'].name, qos.publisher(t['records']))
+        node.create_subscription(ModeShapes, t['modes'].name, self.on_modes, qos.subscription(t['modes']))
+        node.create_subscription(WingStateChunk, t['state'].name, self.on_state, qos.subscription(t['state']))
+        node.create_subscription(VibrometerRecord, topics.VIBROMETER_RECORDS.name, self.on_measured,
+                                 qos.subscription(topics.VIBROMETER_RECORDS))
+        plant_status = topics.status_topic('delta_wing_sim')
+        node.create_subscription(RigStatus, plant_status.name, self.on_plant_status, qos.subscription(plant_status))
+        self.sequence = 0
+        self.status = node.status = StatusReporter(node, self._progress, reason=f'waiting for {t["modes"].name}')
+        self.status.publish()
+        self.names = t
+
+    def on_modes(self, msg):
+        if self.predictor is not None:
+            return
+        s = self.node.settings
+        self.predictor = RecordPredictor(s, msg.x_m, msg.y_m, msg.triangles, msg.shapes)
+        backlog, self.backlog = self.backlog, []
+        for kind, m in backlog:
+            (self.on_state if kind == 'state' else self.on_measured)(m)
+
+    def on_state(self, msg):
+        if self.predictor is None:
+            self.backlog.append(('state', msg))
+            return
+        q_dot = np.asarray(msg.q_dot).reshape(-1, msg.n_modes)
+        try:
+            done = self.predictor.feed_state(msg.first_step_index, seconds(msg.header.stamp), msg.dt_s, q_dot,
+                                             msg.gust_angle_rad)
+        except ValueError as exc:
+            self.status.set(State.FAULT, f'model wing state chunk {msg.sequence} refused: {exc}')
+            return
+        self.ended = False
+        self._publish(done)
+        self.status.set(State.RUNNING, f'predicting records from {self.names["state"].name}')
+
+    def on_measured(self, msg):
+        if self.predictor is None:
+            self.backlog.append(('record', msg))
+            return
+        point = ScanPoint(int(msg.scan_point_index), msg.scan_point_id, float(msg.position.x), float(msg.position.y),
+                          (float(msg.direction.x), float(msg.direction.y), float(msg.direction.z)))
+        self._publish(self.predictor.add(MeasuredRecord(int(msg.sequence), point, float(msg.sample_rate_hz),
+                                                        int(msg.first_sample_index), len(msg.velocity_mps))))
+
+    def on_plant_status(self, msg):
+        if msg.state != State.IDLE or not msg.reason.startswith('stream ended') or self.ended:
+            return
+        if self.predictor is not None:
+            self._publish(self.predictor.end('the model stream ended'))
+        if not self.pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
+            self.node.get_logger().warning(f'not every {self.pub.topic_name} reader acknowledged within '
+                                           f'{ACK_TIMEOUT_S:g} s')
+        self.ended = True
+        self.status.set(State.IDLE, f'stream ended: {self.sequence} predicted records')
+
+    def _publish(self, records):
+        for rec in records:
+            self.pub.publish(record_message(rec, self.sequence))
+            self.sequence += 1
+            if rec.status_reason:
+                self.node.get_logger().warning(f'predicted record {rec.sequence} (measured '
+                                               f'{rec.schedule_number}): {rec.status_reason}')
+
+    def _progress(self):
+        """Stream time up to which every measured record held has been answered."""
+        p = self.predictor
+        if p is None:
+            return 0.0, self.sequence - 1
+        n = p.covered_until
+        if p._pending:
+            n = min(n, min(r.first_sample_index for r in p._pending))
+        return n / p.fs, self.sequence - 1
 
 
 main = main_of(VibrometerNode)
