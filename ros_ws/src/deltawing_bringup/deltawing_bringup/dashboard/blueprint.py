@@ -11,6 +11,7 @@ import rerun.blueprint as rrb
 
 from .colors import MEASURED
 from .paths import LOGLOG_PATH, SIM_TIME, E, T
+from .plots import WIDE_BOX
 from .spectra import LOG_BOX
 
 SERIES_WINDOW_S = 4.0   # time series show the last few seconds (the cursor follows a live run)
@@ -28,11 +29,12 @@ def _series(origin, name, y_range):
                               axis_y=rrb.ScalarAxis(range=y_range, zoom_lock=False))
 
 
-def _plot(path, name):
-    """A 2-D view of a plots.py plot (frame and ticks included, some margin for the labels)."""
-    W, H = LOG_BOX
+def _plot(path, name, box=LOG_BOX):
+    """A 2-D view of a plots.py plot (frame and ticks included, margins for the tick labels)."""
+    W, H = box
     return rrb.Spatial2DView(origin=path, name=name, background=[38, 42, 48],
-                             visual_bounds=rrb.VisualBounds2D(x_range=[-0.14 * W, 1.04 * W], y_range=[-1.15 * H, 0.06 * H]))
+                             visual_bounds=rrb.VisualBounds2D(x_range=[-0.16 * W, 1.04 * W],
+                                                              y_range=[-1.06 * H, 0.22 * H]))
 
 
 def twin_views() -> rrb.Container:
@@ -45,10 +47,10 @@ def twin_views() -> rrb.Container:
               rrb.TimeSeriesView(origin=T['rms'], name='record rms: measured vs model [m/s]'),
               rrb.TimeSeriesView(origin=T['rms_ratio'], name='rms ratio measured / model [1]'),
               rrb.TimeSeriesView(origin=T['agreement'], name='disagreement and bound [1] (x: warning)')]
-    spectra = [_plot(T['psd'], 'latest record: PSD [(m/s)^2/Hz], measured vs model'),
-               _plot(T['h1_mag'], 'latest record: |H1| gust -> velocity [(m/s)/rad]'),
-               _plot(T['h1_phase'], 'latest record: phase of H1 [rad]'),
-               _plot(T['coherence'], 'latest record: coherence [1]')]
+    spectra = [_plot(T['psd'], 'latest record: PSD [(m/s)^2/Hz], measured vs model', WIDE_BOX),
+               _plot(T['h1_mag'], 'latest record: |H1| gust -> velocity [(m/s)/rad]', WIDE_BOX),
+               _plot(T['h1_phase'], 'latest record: phase of H1 [rad]', WIDE_BOX),
+               _plot(T['coherence'], 'latest record: coherence [1]', WIDE_BOX)]
     return rrb.Horizontal(
         rrb.Vertical(*series, row_shares=[1.3, 1, 1, 1]),
         rrb.Vertical(*spectra),

@@ -3,7 +3,7 @@ time; they have no log axis): spectra on log-log axes, damping versus airspeed, 
 dynamic pressure.
 
 An Axes maps data (x, y) onto a box of LOG_BOX drawing units (the box spectra.loglog draws in), y
-negated (a 2-D view draws y downwards, so up is more), each axis linear or log10, values clipped
+negated (a 2-D view draws y downwards, so up is more: the frame's top is at -H), each axis linear or log10, values clipped
 to the range. It gives the frame and the labelled ticks (matplotlib's MaxNLocator for linear axes,
 1-2-5 per decade for log frequency, decades for log values): a plot is <path>/<line> strips plus
 <path>/ticks and <path>/frame (Plot.log).
@@ -13,6 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from .spectra import LOG_BOX, LOG_TICKS_HZ
+
+WIDE_BOX = (100.0, 40.0)   # the twin's spectra: short, wide views
+TICK_OFFSET = 0.07         # tick labels this far outside the frame [fraction of the box]
 
 
 def span(values, log=False, include=(), pad=0.05, decades=None):
@@ -87,25 +90,34 @@ class Axes:
         """(positions (k, 2), labels): x ticks on the bottom edge, y ticks on the left edge."""
         xt = self._tick_values(self.x_range, self.x_log, x_hz)
         yt = self._tick_values(self.y_range, self.y_log, False)
+        W, H = self.box   # labels sit just outside the frame (a label is drawn centred on its point)
         xs = self.xy(xt, np.full(xt.size, self.y_range[0])) if xt.size else np.zeros((0, 2), np.float32)
         ys = self.xy(np.full(yt.size, self.x_range[0]), yt) if yt.size else np.zeros((0, 2), np.float32)
+        xs[:, 1] += TICK_OFFSET * H   # below (y grows downwards on screen)
+        ys[:, 0] -= TICK_OFFSET * W
         x_labels = [f'{v:g} Hz' if x_hz else f'{v:g}{x_unit}' for v in xt]
         y_labels = [(f'1e{int(round(np.log10(v)))}' if self.y_log else f'{v:g}') + y_unit for v in yt]
         return np.vstack([xs, ys]), x_labels + y_labels
 
 
-def log_plot(rec, path, axes: Axes, lines=(), x_unit='', y_unit='', x_hz=False, points=(), segments=()):
+def log_plot(rec, path, axes: Axes, lines=(), x_unit='', y_unit='', x_hz=False, points=(), segments=(), legend=()):
     """Draw a plot at the recording's current time. lines: [(name, x, y, rgb)] one strip each
     (points that cannot be drawn dropped); points: [(name, x, y, rgb, labels or None)] markers;
     segments: [(name, x0, y0, x1, y1, rgb)] one segment per element (error bars, intervals).
-    Then the frame and the labelled ticks."""
+    legend: [(name, rgb)]. Then the frame and the labelled ticks."""
     import rerun as rr
 
     from .colors import AXES
     for name, x, y, rgb in lines:
         ok = axes.keep(x, y)
         strip = axes.xy(np.asarray(x, float)[ok], np.asarray(y, float)[ok])
-        rec.log(f'{path}/{name}', rr.LineStrips2D([strip] if len(strip) >= 2 else [], colors=[rgb], labels=[name]))
+        rec.log(f'{path}/{name}', rr.LineStrips2D([strip] if len(strip) >= 2 else [], colors=[rgb]))
+    if legend:   # names in their colours, inside the top right corner
+        W, H = axes.box
+        k = np.arange(len(legend))
+        rec.log(f'{path}/legend', rr.Points2D(np.column_stack([np.full(k.size, 0.88 * W), -(0.92 - 0.1 * k) * H]),
+                                               colors=[rgb for _, rgb in legend], radii=0.8,
+                                               labels=[name for name, _ in legend], show_labels=True))
     for name, x, y, rgb, labels in points:
         ok = axes.keep(x, y)
         xy = axes.xy(np.asarray(x, float)[ok], np.asarray(y, float)[ok])

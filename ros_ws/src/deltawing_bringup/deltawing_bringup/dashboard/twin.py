@@ -23,7 +23,7 @@ import rerun as rr
 from .blueprint import blueprint
 from .colors import BOUND, MEASURED, MODEL, MODES, WARNING
 from .paths import SIM_TIME, T
-from .plots import Axes, log_plot, span
+from .plots import WIDE_BOX, Axes, log_plot, span
 
 AIRSPEED_BIN_MPS = 0.05   # flutter estimates closer than this in airspeed: the latest stands for them
 PSD_DECADES = 8
@@ -156,9 +156,9 @@ class TwinMixin:
                 raise ValueError(f'twin residual: {key} has {meas.size} and {model.size} values for {f.size} '
                                  f'frequencies')
             y_range = span(np.concatenate([meas[band], model[band]]), log=True, decades=yr) if log else yr
-            log_plot(self.rec, T[key], Axes(xr, y_range, x_log=True, y_log=log),
+            log_plot(self.rec, T[key], Axes(xr, y_range, x_log=True, y_log=log, box=WIDE_BOX),
                      lines=[('measured', f[band], meas[band], MEASURED), ('model', f[band], model[band], MODEL)],
-                     y_unit=unit, x_hz=True)
+                     y_unit=unit, x_hz=True, legend=[('measured', MEASURED), ('model', MODEL)])
 
     # --- flutter margin --------------------------------------------------------------------------
     def flutter_margin(self, m):
@@ -227,7 +227,8 @@ class TwinMixin:
             points = [(f'mode_{k + 1}_points', U, y[:, k], MODES[k], None) for k in range(n)]
             segs += self._flutter_marks(u_f, u_lo, u_hi, x_range, y_range)
             log_plot(self.rec, T[key], Axes(x_range, y_range), lines=lines, points=points, segments=segs,
-                     x_unit=' m/s', y_unit=unit)
+                     x_unit=' m/s', y_unit=unit, legend=[(f'mode {k + 1}', MODES[k]) for k in range(n)]
+                     + ([('predicted flutter', WARNING)] if np.isfinite(u_f) else []))
         # margin versus dynamic pressure: the estimates, the points the extrapolation used, the flutter q
         F = np.array([p['F'] for p in pts])
         F_sd = np.array([p['F_std'] for p in pts])
@@ -245,7 +246,8 @@ class TwinMixin:
             lines.append(('extrapolation', [q_of(used_U[-1]), q_of(u_f)], [used_F[-1], 0.0], WARNING))
         marks = self._flutter_marks(*(q_of(v) for v in (u_f, u_lo, u_hi)), x_range, y_range)
         log_plot(self.rec, T['fm_margin'], Axes(x_range, y_range), lines=lines, segments=segs + marks,
-                 points=[('estimates', qs, F, MEASURED, None)], x_unit=' Pa')
+                 points=[('estimates', qs, F, MEASURED, None)], x_unit=' Pa',
+                 legend=[('F/F0 +- std', MEASURED), ('used', BOUND)] + ([('flutter', WARNING)] if marks else []))
 
     @staticmethod
     def _flutter_marks(x_f, x_lo, x_hi, x_range, y_range):
