@@ -296,3 +296,33 @@ def test_bag2rrd_tells_the_model_streams_from_the_measured_ones(tmp_path):
     assert np.array_equal(r.series(T['rms_ratio'])[1], [1.0, 2.0, 3.0])
     names = [n for b in r.blueprints for n in _view_names(out, b)]
     assert any(n.startswith('LDV velocity') for n in names) and any(n.startswith('damping ratio') for n in names)
+
+
+def test_a_residual_not_compared_is_named_and_draws_no_spectra(tmp_path):
+    """Reference: a residual as twin_residuals publishes it for an INVALIDATED prediction (docs/twin.md:
+    n_samples 0, NaN numbers, empty spectra): the verdict says it, no NaN scalar and no plot is
+    logged, nothing raises."""
+    path = tmp_path / 'nan.rrd'
+    rec = rr.RecordingStream('test', recording_id='nan')
+    rec.save(path)
+    dash = Dashboard(rec)
+    m = _stamp(TwinResidual(), 2.0)
+    m.n_samples = 0
+    m.measured_rms_mps = m.model_rms_mps = m.rms_ratio = m.residual_rms_mps = m.disagreement = float('nan')
+    m.bound = 0.1
+    dash.twin_residual(m)
+    dash.finish()
+    rec.disconnect()
+    r = Rrd(path)
+    ents = r.entities()
+    assert _n_scalars(r, f"{T['agreement']}/bound") == 1 and _n_scalars(r, T['rms_ratio']) == 0
+    assert _n_scalars(r, f"{T['agreement']}/disagreement") == 0 and f"{T['psd']}/measured" not in ents
+    _, docs = r.column(T['verdict'], 'TextDocument:text')
+    assert 'nan' in docs[-1][0] and '0 samples' in docs[-1][0]
+
+
+def _n_scalars(r, path):
+    try:
+        return r.series(path)[1].size
+    except KeyError:   # styled (static SeriesLines) but no value ever logged
+        return 0
