@@ -119,8 +119,14 @@ def _daq_sim(spec, p):
             raise _fail(spec, 'duration_s', 'synthetic signals need a duration')
 
 
+def _flutter_monitor(spec, p):
+    band = list(p['band_hz'])
+    if len(band) != 2 or not band[0] < band[1]:
+        raise _fail(spec, 'band_hz', f'must be [low, high] with low < high, got {band}')
+
+
 CHECKS = {'ingest': _ingest, 'daq_sim': _daq_sim, 'gust_generator': _gust, 'delta_wing_sim': _plant, 'vibrometer': _vibrometer, 'replay': _replay,
-          'rerun_bridge': _bridge}
+          'rerun_bridge': _bridge, 'flutter_monitor': _flutter_monitor}
 
 
 def check_record_path(record) -> None:

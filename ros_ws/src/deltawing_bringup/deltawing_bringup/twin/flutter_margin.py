@@ -40,7 +40,7 @@ Plain numpy/scipy/sdypy; no ROS. The node (flutter_monitor_node.py) is a thin ad
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -51,7 +51,8 @@ MAX_ORDER = 30          # LSCF orders 2 .. 60
 SIGNIFICANT = 0.05      # peak contribution relative to the largest mode's
 N_SUB = 3               # sub-windows for the standard uncertainty
 MIN_SEGMENTS = 5        # fewer Welch segments in the window: no identification
-N_MONTE_CARLO = 2000
+N_MONTE_CARLO = 400
+KEEP_S = 5.0            # records kept beyond window + settle [s]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -307,7 +308,6 @@ class _Segment:
     airspeed: float
     t_start: float
     estimate: PairEstimate | None = None
-    records: list = field(default_factory=list)
 
 
 class FlutterMonitor:
@@ -322,36 +322,34 @@ class FlutterMonitor:
         self.band_hz = (float(band_hz[0]), float(band_hz[1]))
         self.rho, self.nperseg, self.max_order = float(air_density_kg_m3), int(nperseg), int(max_order)
         self.segments: list[_Segment] = []
+        self.records: list[_Record] = []
+        self.t_known = -float('inf')      # the airspeed is known up to this stream time
         self.sequence = 0
 
     # --- in ------------------------------------------------------------------------------------
-    def add_airspeed(self, t_s: float, airspeed_mps: float) -> None:
+    def add_airspeed(self, t_s: float, airspeed_mps: float, known_until_s: float | None = None) -> None:
+        """The airspeed from stream time t_s on (a /gust chunk: its first sample's time, and the time
+        its last sample ends as known_until_s; None: valid until told otherwise)."""
         U = float(airspeed_mps)
+        self.t_known = max(self.t_known, float('inf') if known_until_s is None else float(known_until_s))
         if not (np.isfinite(U) and U > 0):
             return
         if not self.segments or abs(self.segments[-1].airspeed - U) > 1e-6:
-            if self.segments:   # a record running into the change is not of the old airspeed alone
-                old = self.segments[-1]
-                old.records = [r for r in old.records if r.t_end <= float(t_s) + 1e-9]
             self.segments.append(_Segment(U, float(t_s)))
 
     def add_record(self, t_first_s, first_sample_index, sample_rate_hz, velocity_mps, reference_angle_rad) -> str:
-        """'' when taken, else why not (no reference, NaN samples, before any airspeed)."""
+        """'' when taken, else why not (no reference, NaN samples). Records are sorted into airspeeds
+        when an estimate is made, so they may come before the /gust chunk of their time."""
         v, r = np.asarray(velocity_mps, float), np.asarray(reference_angle_rad, float)
         if v.size < 16 or r.size != v.size:
             return 'too short or reference of another length'
         if not (np.all(np.isfinite(v)) and np.all(np.isfinite(r))):
             return 'NaN samples (dropouts or no reference channel)'
-        seg = self._segment_at(float(t_first_s))
-        if seg is None:
-            return 'before the first airspeed'
         rec = _Record(float(t_first_s), int(first_sample_index), float(sample_rate_hz), v, r)
-        if rec.t0 < seg.t_start + self.settle_s:
-            return ''
-        seg.records.append(rec)
-        t_cut = rec.t_end - self.window_s - 1.0     # keep what the window can still use
-        while seg.records and seg.records[0].t_end < t_cut:
-            seg.records.pop(0)
+        self.records.append(rec)
+        t_cut = max(x.t_end for x in self.records[-4:]) - self.window_s - self.settle_s - KEEP_S
+        while self.records and self.records[0].t_end < t_cut:
+            self.records.pop(0)
         return ''
 
     def _segment_at(self, t):
@@ -362,7 +360,11 @@ class FlutterMonitor:
 
     # --- the estimate ----------------------------------------------------------------------------
     def _runs(self, seg, t_end):
-        recs = [r for r in seg.records if r.t_end <= t_end + 1e-9 and r.t0 >= t_end - self.window_s - 1e-9]
+        i = self.segments.index(seg)
+        t_next = self.segments[i + 1].t_start if i + 1 < len(self.segments) else float('inf')
+        t_lo = max(seg.t_start + self.settle_s, t_end - self.window_s) - 1e-9
+        t_hi = min(t_end, t_next) + 1e-9
+        recs = [r for r in self.records if r.t0 >= t_lo and r.t_end <= t_hi]
         runs, cur, nxt = [], None, None
         for r in sorted(recs, key=lambda r: r.first):
             if cur is not None and r.first == nxt and r.fs == cur[2]:
@@ -383,11 +385,11 @@ class FlutterMonitor:
         return None
 
     def estimate(self, t_now: float) -> FlutterMarginEstimate | None:
-        """The estimate at stream time t_now (the current airspeed's window ends there); None before
-        any airspeed is known."""
-        if not self.segments:
+        """The estimate at stream time t_now (the current airspeed's window ends there); None while
+        the airspeed at t_now is not known yet (ask again when more /gust has come)."""
+        seg = self._segment_at(float(t_now) - 1e-6)   # the airspeed of the window (the /gust stream may run ahead)
+        if seg is None or t_now > self.t_known + 1e-6:
             return None
-        seg = self.segments[-1]
         runs, n_rec, fs = self._runs(seg, t_now)
         reason, est = '', None
         spectra = segment_spectra(runs, self.nperseg) if runs else None
@@ -407,7 +409,7 @@ class FlutterMonitor:
                     est, reason = None, f'identification failed: {type(exc).__name__}: {exc}'
         if est is not None:
             seg.estimate = est
-        used = [s for s in self.segments if s.estimate is not None]
+        used = [s for s in self.segments[:self.segments.index(seg) + 1] if s.estimate is not None]
         speeds = [s.airspeed for s in used]
         margins = [s.estimate.margin for s in used]
         sds = [s.estimate.margin_std for s in used]
