@@ -80,3 +80,11 @@ def test_start_gate_waits_for_readers_then_the_delay():
     assert StartGate().is_open(0)
     with pytest.raises(ValueError):
         StartGate(-1)
+
+
+def test_the_launcher_validates_every_node_type_it_has_a_table_for():
+    """Reference: the parameter tables; a node type without its validation entry made the launcher raise
+    KeyError (a traceback) on every scenario with that node."""
+    from deltawing_bringup.launch.scenario import NODE_MODULES
+    from deltawing_bringup.launch.validate import CHECKS
+    assert set(CHECKS) == set(parameters.NODES) == set(NODE_MODULES)

@@ -125,7 +125,11 @@ def _flutter_monitor(spec, p):
         raise _fail(spec, 'band_hz', f'must be [low, high] with low < high, got {band}')
 
 
-CHECKS = {'ingest': _ingest, 'daq_sim': _daq_sim, 'gust_generator': _gust, 'delta_wing_sim': _plant, 'vibrometer': _vibrometer, 'replay': _replay,
+def _table_only(spec, p):
+    """A node whose parameters name no files: the parameter table's check is the whole check."""
+
+
+CHECKS = {'twin_residuals': _table_only, 'ingest': _ingest, 'daq_sim': _daq_sim, 'gust_generator': _gust, 'delta_wing_sim': _plant, 'vibrometer': _vibrometer, 'replay': _replay,
           'rerun_bridge': _bridge, 'flutter_monitor': _flutter_monitor}
 
 
