@@ -308,6 +308,7 @@ class _Segment:
     airspeed: float
     t_start: float
     estimate: PairEstimate | None = None
+    final: bool = False                     # its estimate over its last whole window is made
 
 
 class FlutterMonitor:
@@ -348,6 +349,8 @@ class FlutterMonitor:
         rec = _Record(float(t_first_s), int(first_sample_index), float(sample_rate_hz), v, r)
         self.records.append(rec)
         t_cut = max(x.t_end for x in self.records[-4:]) - self.window_s - self.settle_s - KEEP_S
+        open_ = [sg.t_start for sg in self.segments[:-1] if not sg.final]   # kept until their last window is done
+        t_cut = min([t_cut] + open_)
         while self.records and self.records[0].t_end < t_cut:
             self.records.pop(0)
         return ''
@@ -384,13 +387,9 @@ class FlutterMonitor:
                 return s.estimate.frequency_hz
         return None
 
-    def estimate(self, t_now: float) -> FlutterMarginEstimate | None:
-        """The estimate at stream time t_now (the current airspeed's window ends there); None while
-        the airspeed at t_now is not known yet (ask again when more /gust has come)."""
-        seg = self._segment_at(float(t_now) - 1e-6)   # the airspeed of the window (the /gust stream may run ahead)
-        if seg is None or t_now > self.t_known + 1e-6:
-            return None
-        runs, n_rec, fs = self._runs(seg, t_now)
+    def _identify(self, seg, t_end):
+        """(PairEstimate or None, reason, records used) of the window of seg ending at t_end."""
+        runs, n_rec, fs = self._runs(seg, t_end)
         reason, est = '', None
         spectra = segment_spectra(runs, self.nperseg) if runs else None
         if spectra is None:
@@ -409,6 +408,24 @@ class FlutterMonitor:
                     est, reason = None, f'identification failed: {type(exc).__name__}: {exc}'
         if est is not None:
             seg.estimate = est
+        return est, reason, n_rec
+
+    def estimate(self, t_now: float) -> FlutterMarginEstimate | None:
+        """The estimate at stream time t_now (the current airspeed's window ends there); None while
+        the airspeed at t_now is not known yet (ask again when more /gust has come)."""
+        seg = self._segment_at(float(t_now) - 1e-6)   # the airspeed of the window (the /gust stream may run ahead)
+        if seg is None or t_now > self.t_known + 1e-6:
+            return None
+        i = self.segments.index(seg)
+        for old in self.segments[:i]:   # an airspeed left behind: its estimate over its last whole window
+            if not old.final:
+                t_next = self.segments[self.segments.index(old) + 1].t_start
+                ends = [r.t_end for r in self.records if old.t_start <= r.t0 and r.t_end <= t_next + 1e-9]
+                if ends:
+                    e_old, _, _ = self._identify(old, max(ends))
+                    old.estimate = e_old or old.estimate
+                old.final = True
+        est, reason, n_rec = self._identify(seg, t_now)
         used = [s for s in self.segments[:self.segments.index(seg) + 1] if s.estimate is not None]
         speeds = [s.airspeed for s in used]
         margins = [s.estimate.margin for s in used]
