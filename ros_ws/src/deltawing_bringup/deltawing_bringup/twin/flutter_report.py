@@ -1,0 +1,135 @@
+"""The flutter margin of a recorded run, for `rig report` (issue 17, item 5): recomputed from the
+bag's /vibrometer/records and /gust with twin/flutter_margin.py (each airspeed's last whole
+window, the monitor's defaults or the run's flutter_monitor parameters), beside the last
+/flutter_margin message the live monitor published; and the figure flutter_margin.png."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .flutter_margin import FlutterMonitor, dynamic_pressure
+
+#: flutter_monitor parameters the recomputation takes from the bag's metadata when recorded.
+_KEYS = ('window_s', 'settle_s', 'band_hz', 'air_density_kg_m3', 'nperseg')
+
+
+def _finite(x):
+    return float(x) if x is not None and math.isfinite(float(x)) else None
+
+
+def _run_parameters(contents) -> dict:
+    try:
+        import yaml
+        meta = getattr(contents, 'metadata', None) or {}
+        text = meta.get('parameters.flutter_monitor') if isinstance(meta, dict) else None
+        p = yaml.safe_load(text) if text else {}
+        return {k: v for k, v in (p or {}).items() if k in _KEYS}
+    except Exception:
+        return {}
+
+
+def _recompute(contents, params):
+    """A FlutterMonitor fed with the bag's records and gust in stream-time order; its last estimate."""
+    from deltawing_contract.stamps import seconds
+    mon = FlutterMonitor(**params)
+    events = []
+    for _, m in contents.decoded('/gust'):
+        t0 = seconds(m.header.stamp)
+        events.append((t0, 0, m))
+    for _, m in contents.decoded('/vibrometer/records'):
+        if m.status == 0:
+            events.append((seconds(m.header.stamp), 1, m))
+    events.sort(key=lambda e: (e[0], e[1]))
+    t_last = None
+    for t0, kind, m in events:
+        if kind == 0:
+            if len(m.angle_rad):
+                mon.add_airspeed(t0, m.airspeed_mps, t0 + len(m.angle_rad) / m.sample_rate_hz)
+        else:
+            mon.add_record(t0, m.first_sample_index, m.sample_rate_hz, m.velocity_mps, m.reference_angle_rad)
+            t_last = t0 + len(m.velocity_mps) / m.sample_rate_hz
+    if t_last is None or not mon.segments:
+        return mon, None
+    mon.t_known = max(mon.t_known, t_last)
+    return mon, mon.estimate(t_last)
+
+
+def _live(contents):
+    msgs = contents.decoded('/flutter_margin')
+    if not msgs:
+        return None
+    m = msgs[-1][1]
+    return {'airspeed_mps': float(m.airspeed_mps), 'valid': bool(m.valid), 'reason': m.reason,
+            'frequency_hz': [float(v) for v in m.frequency_hz], 'damping_ratio': [float(v) for v in m.damping_ratio],
+            'margin': _finite(m.margin), 'predicted_flutter_speed_mps': _finite(m.predicted_flutter_speed_mps),
+            'interval_mps': [_finite(m.predicted_flutter_speed_low_mps), _finite(m.predicted_flutter_speed_high_mps)],
+            'speeds_used_mps': [float(v) for v in m.speeds_used_mps], 'n_messages': len(msgs)}
+
+
+def flutter_margin_summary(bag_path) -> dict | None:
+    """{predicted_flutter_speed_mps, interval_mps, speeds_used_mps, per_speed, live_last} of a bag
+    with vibrometer records and a gust stream; None when it has no records or no airspeed."""
+    from ..bag.contents import load
+    contents = load(bag_path, topics=['/vibrometer/records', '/gust', '/flutter_margin'], require_messages=False)
+    if not contents.decoded('/vibrometer/records') or not contents.decoded('/gust'):
+        return None
+    params = _run_parameters(contents)
+    mon, last = _recompute(contents, params)
+    if last is None:
+        return None
+    return {'predicted_flutter_speed_mps': _finite(last.predicted_flutter_speed_mps),
+            'interval_mps': [_finite(last.predicted_flutter_speed_low_mps), _finite(last.predicted_flutter_speed_high_mps)],
+            'speeds_used_mps': [float(v) for v in last.speeds_used_mps],
+            'per_speed': mon.per_speed(), 'air_density_kg_m3': mon.rho, 'live_last': _live(contents)}
+
+
+def write_flutter_margin_png(summary: dict, out_dir) -> str | None:
+    """flutter_margin.png: damping and frequency versus airspeed, F versus q with the fit and the
+    predicted flutter point. Returns the path (None without per-speed data)."""
+    from pathlib import Path
+    rows = (summary or {}).get('per_speed') or []
+    if not rows:
+        return None
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    rho = summary.get('air_density_kg_m3', 1.225)
+    U = np.array([r['airspeed_mps'] for r in rows])
+    f = np.array([r['frequency_hz'] for r in rows])
+    z = np.array([r['damping_ratio'] for r in rows])
+    fsd = np.array([r['frequency_std_hz'] for r in rows])
+    zsd = np.array([r['damping_ratio_std'] for r in rows])
+    F = np.array([r['margin'] for r in rows])
+    Fsd = np.array([r['margin_std'] for r in rows])
+    q = dynamic_pressure(U, rho)
+    fig, ax = plt.subplots(3, 1, figsize=(6, 9))
+    for k in range(2):
+        ax[0].errorbar(U, z[:, k], zsd[:, k], marker='o', capsize=3, label=f'mode {k + 1}')
+        ax[1].errorbar(U, f[:, k], fsd[:, k], marker='o', capsize=3)
+    ax[0].set_ylabel('damping ratio')
+    ax[0].legend()
+    ax[1].set_ylabel('frequency (Hz)')
+    ax[1].set_xlabel('airspeed (m/s)')
+    ax[2].errorbar(q, F, Fsd, fmt='o', capsize=3, label='Zimmerman-Weissenburger F')
+    uf = summary.get('predicted_flutter_speed_mps')
+    if len(q) >= 2:
+        c = np.polyfit(q, F, 2 if len(q) >= 3 else 1)
+        q_hi = dynamic_pressure(uf, rho) if uf else q.max() * 1.3
+        qq = np.linspace(0.0, 1.05 * q_hi, 200)
+        ax[2].plot(qq, np.polyval(c, qq), 'k--', lw=0.8, label='fit')
+    if uf:
+        qf = dynamic_pressure(uf, rho)
+        lo, hi = summary.get('interval_mps') or [None, None]
+        if lo and hi:
+            ax[2].axvspan(dynamic_pressure(lo, rho), dynamic_pressure(hi, rho), color='r', alpha=0.15)
+        ax[2].plot([qf], [0.0], 'r*', ms=12, label=f'predicted U_F = {uf:.2f} m/s')
+    ax[2].axhline(0, color='k', lw=0.5)
+    ax[2].set_xlabel('dynamic pressure q (Pa)')
+    ax[2].set_ylabel('F (rad^4/s^4)')
+    ax[2].legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(out_dir) / 'flutter_margin.png'
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
