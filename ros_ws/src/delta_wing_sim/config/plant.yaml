@@ -36,8 +36,18 @@ analyses:
   paper_lco_gust_amplitudes_deg: [0.75, 0.75, 0.1] # brief s.6: g0 = 0.75 deg; 30 Hz at 0.1 deg (LCO quenching)
   paper_lco_gust_durations_s: [12.0, 4.0, 4.0]     # our choice: run per case (0.1 Hz: more than one gust period)
   paper_lco_gust_window_s: 1.0         # our choice: rms over the last 1 s of each gust case
-  paper_lco_sweep_amplitude_deg: 0.1   # brief s.6: sweep at 0.1 deg above flutter (sweep_* keys: T, band)
-  paper_lco_sweep_run_s: 3.0           # our choice: run length, covers the sweep time T = 2.8 s
+  # 44 m/s cases from the developed natural LCO (lco_speed_m_s, lco_disturbance_w_over_h; docs/plant.md)
+  paper_44_lco_settle_s: 4.0           # our choice: unforced run from the disturbance before t = 0 (settled within 1 s from 0.1)
+  paper_44_gust_on_s: 1.2              # paper (issue 18): the gust is switched on at t = 1.2 s, on the developed LCO
+  paper_44_sweep_amplitudes_deg: [0.75, 0.1]  # brief s.6, issue 18: sweeps up and down at 0.75 and 0.1 deg (sweep_* keys: T, band)
+  paper_44_sweep_tail_s: 1.0           # our choice: run on after the sweep ends (the LCO comes back)
+  paper_44_harmonic_amplitudes_deg: [0.75, 0.1]  # issue 18 (brief s.5 amplitudes): 44 m/s frequency response (harmonic_* keys: grid, settle, window)
+  paper_44_jump_fraction: 0.05         # our choice: |up - down| above 5 % of the branch peak = two steady states (as analyses/branches.py)
+  paper_44_lock_fraction: 0.1          # our choice: LCO part (not at the gust's odd harmonics) below 10 % of the natural LCO rms = quenched
+  paper_44_fft_freqs_hz: [1.0, 10.0, 20.0, 25.0, 30.0]  # issue 18: the paper's FFTs of harmonic responses at 44 m/s
+  paper_44_fft_amplitude_deg: 0.1      # issue 18: g0 = 0.1 deg for those FFTs (brief s.6: 30 Hz quenches the LCO)
+  paper_44_fft_run_s: 6.0              # our choice: run after the gust is switched on
+  paper_44_fft_window_s: 4.0           # our choice: FFT of the last 4 s (0.25 Hz resolution, 4 periods at 1 Hz)
   paper_branch_amplitudes_deg: [0.75, 1.0, 1.5, 2.0]  # brief s.6: amplitude at which up/down branches separate (docs/plant.md)
   paper_branch_freqs_hz: [8.0, 20.0, 0.1]  # our choice: start, stop, step around the first resonance (docs/plant.md: 0.1 Hz step)
   paper_branch_settle_s: 3.0           # our choice: docs/plant.md, 1 s settling overstates hysteresis near the fold

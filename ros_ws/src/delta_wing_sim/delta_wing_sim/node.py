@@ -42,18 +42,18 @@ from rosgraph_msgs.msg import Clock
 
 from delta_wing_sim.lockstep import GustPiece, Lockstep
 from delta_wing_sim.plant import PlantConfig, build_plant
-from delta_wing_sim.structure.params import load_structure_params
 
 
 def plant_from_parameters(p):
-    """The plant of the node's parameters: plant.yaml (+ form, nonlinear, inplane_option) and
-    structure.yaml (+ damping_ratio), started as initial_w_over_h says, its time loop loaded."""
-    overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option') if p[k] is not None}
+    """The plant of the node's parameters: plant.yaml (+ form, nonlinear, inplane_option, the
+    calibration knobs damping_ratio, stiffening_scale, gust_gain) and structure.yaml (its
+    damping_ratio unless the node or plant.yaml gives one), started as initial_w_over_h says, its
+    time loop loaded."""
+    # damping_ratio, stiffening_scale, gust_gain: plant.yaml's calibration knobs (None: the file's)
+    overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option', 'damping_ratio', 'stiffening_scale',
+                                   'gust_gain') if p[k] is not None}
     config = PlantConfig.from_yaml(p['config_file'] or None, **overrides)
-    structure = None
-    if p['damping_ratio'] is not None:
-        structure = load_structure_params(damping_ratio=p['damping_ratio'])
-    plant = build_plant(p['airspeed_mps'], config=config, structure=structure)
+    plant = build_plant(p['airspeed_mps'], config=config)
     if p['initial_w_over_h']:
         plant.disturb_w_over_h(p['initial_w_over_h'])
     plant.warm_up()

@@ -124,8 +124,13 @@ NODES = {
               min=-1.0, max=1.0),
         _time('stall_timeout_s', 2.0, "no gust chunk for this long while running: FAULT 'waiting for gust'; 0 = never"),
         _GATE[0],
-        Param('damping_ratio', 'float', None, 'modal damping ratio of every mode (structure.yaml damping_ratio)',
+        Param('damping_ratio', 'float', None, 'modal damping ratio of every mode (plant.yaml plant.damping_ratio, '
+                                              'else structure.yaml damping_ratio)',
               min=0.0, max=1.0),
+        Param('stiffening_scale', 'float', None, 'multiplier of the von Karman force F_N, a calibration knob '
+                                                 '(plant.yaml plant.stiffening_scale)', min=0.0),
+        Param('gust_gain', 'float', None, 'multiplier of the gust angle driving the plant, a calibration knob '
+                                          '(plant.yaml plant.gust_gain)', min=0.0),
         # the digital twin (docs/twin.md)
         Param('follow', 'bool', False, 'follower: driven by a measured gust stream at its own rate (resampled to '
                                        'U/dx), at its measured airspeed, no back-pressure on the source'),

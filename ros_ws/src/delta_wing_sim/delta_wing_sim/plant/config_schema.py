@@ -110,9 +110,28 @@ ANALYSES_SECTION = Schema({
     'paper_lco_gust_durations_s': FloatList(min=0.0, min_exclusive=True, min_length=1, unit='s',
                                             help='run length of each LCO gust case'),
     'paper_lco_gust_window_s': _positive('s', 'rms window at the end of each LCO gust case'),
-    'paper_lco_sweep_amplitude_deg': Float(min=0.0, max=_MAX_GUST_DEG, unit='deg',
-                                           help='g0 of the sweep above flutter'),
-    'paper_lco_sweep_run_s': _positive('s', 'run length of the sweep above flutter'),
+    # 44 m/s cases from the developed natural LCO
+    'paper_44_lco_settle_s': Float(min=0.0, unit='s', help='unforced run from lco_disturbance_w_over_h '
+                                   'before t = 0 of the 44 m/s cases'),
+    'paper_44_gust_on_s': Float(min=0.0, unit='s', help='time at which the gust is switched on in the '
+                                '44 m/s cases'),
+    'paper_44_sweep_amplitudes_deg': FloatList(min=0.0, max=_MAX_GUST_DEG, min_length=1, unit='deg',
+                                               help='g0 of the sweeps up and down at the LCO speed'),
+    'paper_44_sweep_tail_s': Float(min=0.0, unit='s', help='run after the sweep ends'),
+    'paper_44_harmonic_amplitudes_deg': FloatList(min=0.0, max=_MAX_GUST_DEG, min_length=1,
+                                                  unit='deg', help='g0 of the stepped harmonic '
+                                                  'responses at the LCO speed'),
+    'paper_44_jump_fraction': Float(min=0.0, min_exclusive=True, max=1.0, unit='', help='|up - down| '
+                                    'rms above this fraction of the branch peak marks two steady states'),
+    'paper_44_lock_fraction': Float(min=0.0, min_exclusive=True, max=1.0, unit='', help='rms of the LCO '
+                                    'part (what is not at the gust\'s odd harmonics) below this fraction '
+                                    'of the natural LCO rms: LCO quenched'),
+    'paper_44_fft_freqs_hz': FloatList(min=0.0, min_exclusive=True, min_length=1, unit='Hz',
+                                       help='gust frequencies of the FFT figures at the LCO speed'),
+    'paper_44_fft_amplitude_deg': Float(min=0.0, max=_MAX_GUST_DEG, unit='deg',
+                                        help='g0 of the FFT cases at the LCO speed'),
+    'paper_44_fft_run_s': _positive('s', 'run after the gust is switched on, per FFT case'),
+    'paper_44_fft_window_s': _positive('s', 'last part of each FFT case analysed'),
     'paper_branch_amplitudes_deg': FloatList(min=0.0, max=_MAX_GUST_DEG, min_length=1, unit='deg',
                                              help='gust amplitudes of the branch-separation study'),
     'paper_branch_freqs_hz': _freq_grid('[start, stop, step] of the branch-separation study'),
@@ -121,7 +140,8 @@ ANALYSES_SECTION = Schema({
     'paper_quick_rms_speed_step_m_s': _positive('m/s', '--quick: rms-vs-speed speed step'),
     'paper_quick_branch_step_hz': _positive('Hz', '--quick: branch-study frequency step'),
 }, checks=(_window_within('lco_window_s', 'lco_duration_s'),
-           _window_within('rms_window_s', 'rms_duration_s'), _low_below_high, _same_lengths))
+           _window_within('rms_window_s', 'rms_duration_s'), _low_below_high, _same_lengths,
+           _window_within('paper_44_fft_window_s', 'paper_44_fft_run_s')))
 
 #: config/plant.yaml: the plant's options and the analyses' defaults.
 PLANT_YAML = Schema({'plant': PLANT_SECTION, 'analyses': ANALYSES_SECTION})

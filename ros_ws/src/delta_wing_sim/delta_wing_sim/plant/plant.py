@@ -12,9 +12,17 @@ unchanged.  Outputs: q, q', w/h and w' (m/s) at the measurement point.
 Backends: 'numba' (ROM only, ``kernel.rom_loop`` compiled) and 'numpy' (plain
 reference, both forms, F_N from ``model.cubic_force_and_jacobian``: an independent
 code path for the tests).
+
+Calibration knobs (plant.yaml, ``analyses/calibrate.py``; not physics, docs/plant.md
+"Calibration"): ``damping_ratio`` (modal damping of every mode; None = structure.yaml's
+damping_ratio, the paper's measured 0.04), ``stiffening_scale`` s (the von Karman force is
+s F_N(q), its Jacobian s J_N; s = 0 is the linear plant exactly) and ``gust_gain`` g (the plant
+is driven by g times the gust it is given: the fraction of the probe's gust that reaches the
+wing; the gust recorded with the response stays the probe's).
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -68,6 +76,9 @@ class PlantConfig:
     divergence_bound_w_over_h: float = 50.0
     newton_tol: float = 1e-10
     max_newton: int = 20
+    damping_ratio: float | None = None  # None: structure.yaml's damping_ratio (module doc)
+    stiffening_scale: float = 1.0       # multiplier of F_N (calibration knob, module doc)
+    gust_gain: float = 1.0              # multiplier of the driving gust (calibration knob)
     backend: str = "auto"          # 'auto' (numba for the ROM) | 'numba' | 'numpy'
 
     @classmethod
@@ -128,6 +139,13 @@ class Plant:
     def __init__(self, model, system: AeroSystem, config: PlantConfig, aero: AeroForm | None = None):
         if config.form not in ("rom", "full"):
             raise ValueError("form must be 'rom' or 'full'")
+        if config.damping_ratio is not None:
+            model = with_damping(model, config.damping_ratio)
+        s = float(config.stiffening_scale)
+        if not (np.isfinite(s) and s >= 0.0):
+            raise ValueError(f"stiffening_scale must be >= 0, got {s}")
+        if not np.isfinite(config.gust_gain):
+            raise ValueError(f"gust_gain must be finite, got {config.gust_gain}")
         self.model, self.system, self.config = model, system, config
         self.n = model.n_modes
         self.h = float(model.thickness_m)
@@ -135,6 +153,9 @@ class Plant:
         self.W_meas = np.ascontiguousarray(model.mode_values([x], [y])[:, 0])
         self.n_stations = system.G.shape[1]
         self._hess = hessian_form(model)
+        # F_N scaled by stiffening_scale: H (numba) and the model's force (numpy), both linear in H
+        self._H = np.ascontiguousarray(self._hess.H * s)
+        self._nonlinear = bool(config.nonlinear) and s != 0.0
         self._base = aero or (rom_form(system, config.U, config.rom_modes) if config.form == "rom"
                               else full_form(system, config.U))
         self._fos = system.full_order() if config.form == "full" else None
@@ -187,7 +208,8 @@ class Plant:
             from ..aero.rom import StaticSolver
             u = np.concatenate([self.state.v, self.state.q, self.state.s])
             self.state.a = StaticSolver(self.system.pencil).solve(self.system.input_matrix(self.U) @ u)
-        self.state.F_prev = self.model.cubic_force(self.state.q) if self.config.nonlinear else np.zeros(self.n)
+        self.state.F_prev = (self.config.stiffening_scale * self.model.cubic_force(self.state.q)
+                             if self._nonlinear else np.zeros(self.n))
         self.state.F_prev2 = self.state.F_prev.copy()
 
     def disturb_w_over_h(self, w_over_h: float, mode: int = 0) -> None:
@@ -210,8 +232,10 @@ class Plant:
                 "w_dot_m_s": float(r.w_dot_m_s[0]), "status": r.status, "reason": r.reason}
 
     def run(self, gust, record_modes: bool = True) -> RunResult:
-        """Step over the gust samples; stops early (status, reason) on divergence."""
+        """Step over the gust samples (times gust_gain); stops early (status, reason) on divergence."""
         gust = np.ascontiguousarray(gust, dtype=float)
+        if self.config.gust_gain != 1.0:
+            gust = gust * float(self.config.gust_gain)
         if self.backend == "numba":
             return self._run_numba(gust, record_modes)
         return self._run_numpy(gust, record_modes)
@@ -237,7 +261,7 @@ class Plant:
         hf = self._hess
         status, done = kernel.compiled_rom_loop()(
             a.Phi, a.M1, a.M0, a.Ca, a.D1, a.D0, sf.Mq, sf.Mq_inv, sf.K, sf.Dv, sf.Dq,
-            sf.rhoU2, sf.dt, hf.H, hf.pk, hf.mj, self.W_meas, self.h, bool(c.nonlinear),
+            sf.rhoU2, sf.dt, self._H, hf.pk, hf.mj, self.W_meas, self.h, self._nonlinear,
             float(c.divergence_bound_w_over_h), tol_abs, tol_rel, int(c.max_newton),
             st.a, st.v, st.q, st.s, st.F_prev, st.F_prev2, gust, bool(record_modes), wh, wd, qo, vo)
         st.steps += done
@@ -250,7 +274,11 @@ class Plant:
         qo = np.empty((N, n)) if record_modes else None
         vo = np.empty((N, n)) if record_modes else None
         tol_abs, tol_rel = self._tols()
-        fj = self.model.cubic_force_and_jacobian
+        fj, scale = self.model.cubic_force_and_jacobian, float(c.stiffening_scale)
+        if scale != 1.0:
+            def fj(q, _fj=self.model.cubic_force_and_jacobian):
+                F, J = _fj(q)
+                return scale * F, scale * J
         G = self.system.G
         status, done = 0, N
         for t in range(N):
@@ -263,7 +291,7 @@ class Plant:
                 yk = self.system.coupling.F1 @ free + self.system.coupling.F0 @ st.a
             b = -2.0 * st.v / sf.dt + sf.K * st.q - sf.rhoU2 * (yk - sf.Dv @ st.v + sf.Dq @ st.q)
             d, F, ok = kernel.newton_numpy(sf.Mq, sf.Mq_inv, b, st.F_prev, st.F_prev2, st.q, fj,
-                                           c.nonlinear, tol_abs, tol_rel, c.max_newton)
+                                           self._nonlinear, tol_abs, tol_rel, c.max_newton)
             q1, v1 = st.q + d, 2.0 * d / sf.dt - st.v
             u1 = np.concatenate([v1, q1, s1])
             if c.form == "rom":
@@ -286,6 +314,22 @@ class Plant:
         st.steps += done
         return RunResult(self.dt, wh[:done], wd[:done], None if qo is None else qo[:done],
                          None if vo is None else vo[:done], status, kernel.STATUS[status])
+
+
+def with_damping(model, damping_ratio: float):
+    """The structural model with ``damping_ratio`` on every mode (a shallow copy; the model itself
+    when it has it already). Damping enters only the structural step (``structure_form``) and the
+    reports, never the modes or the lattice, so nothing is rebuilt."""
+    z = float(damping_ratio)
+    if not (0.0 <= z < 1.0):
+        raise ValueError(f"damping_ratio must be in [0, 1), got {z}")
+    if np.all(np.asarray(model.damping_ratio) == z):
+        return model
+    m = copy.copy(model)
+    m.damping_ratio = np.full(model.n_modes, z)
+    if hasattr(model, "params") and hasattr(model.params, "replace"):
+        m.params = model.params.replace(damping_ratio=z)
+    return m
 
 
 def build_plant(U: float | None = None, config: PlantConfig | None = None, model=None,
