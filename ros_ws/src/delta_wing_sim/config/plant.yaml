@@ -10,6 +10,10 @@ plant:
                                # brief s.2); |w/h| > 50 is far outside it, so the run stops with a reason
   newton_tol: 1.0e-10          # our choice: Newton step below 1e-10 of the thickness-scaled coordinate
   max_newton: 20               # our choice: the brief expects 2-3 iterations; 20 means failure
+  # calibration knobs (rig calibrate, docs/plant.md "Calibration"): not physics, fitted to a measurement
+  damping_ratio: null          # null: structure.yaml damping_ratio (brief s.1 / paper: measured 0.04, every mode)
+  stiffening_scale: 1.0        # our choice: multiplier of the von Karman force F_N; 1 = the model (brief s.2)
+  gust_gain: 1.0               # our choice: fraction of the probe's gust angle reaching the wing; 1 = all of it
 analyses:
   flutter_speeds_m_s: [5.0, 60.0, 1.0]   # our choice: V-g grid start, stop, step (brief s.6: U_F in 35-45)
   lco_speed_m_s: 44.0          # brief s.6: U = 44 m/s above flutter

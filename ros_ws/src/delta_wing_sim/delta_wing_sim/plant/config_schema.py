@@ -74,6 +74,14 @@ PLANT_SECTION = Schema({
     'newton_tol': _positive('', 'Newton step tolerance, relative to the thickness-scaled '
                             'coordinate'),
     'max_newton': Int(min=1, help='Newton iterations per step before the run stops'),
+    # calibration knobs (analyses/calibrate.py, docs/plant.md "Calibration"): not physics
+    'damping_ratio': Float(min=0.0, max=1.0, max_exclusive=True, optional=True, unit='',
+                           help='modal damping ratio of every mode (null: structure.yaml '
+                           'damping_ratio, the measured 0.04)'),
+    'stiffening_scale': Float(min=0.0, unit='', help='multiplier of the von Karman cubic force '
+                              'F_N (calibration knob; 1 = the model, 0 = linear)'),
+    'gust_gain': Float(min=0.0, unit='', help='multiplier of the gust angle the plant is driven '
+                       'by: the fraction of the probe gust reaching the wing (calibration knob)'),
 })
 
 ANALYSES_SECTION = Schema({
