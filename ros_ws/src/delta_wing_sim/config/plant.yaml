@@ -4,6 +4,7 @@ plant:
   air_density_kg_m3: 1.225     # brief s.1: incompressible air, rho_inf = 1.225 kg/m^3
   form: rom                    # brief s.4: ROM (R_a modes + static correction); 'full' = all 645 vortices
   rom_modes: 9                 # brief s.4: R_a = 9
+  load_point: split            # our choice (the brief leaves it open), by evidence: docs/plant.md "Load point"
   nonlinear: true              # brief s.2: von Karman cubic force F_N on; false = linear (F_N = 0)
   inplane_option: modes        # brief s.2: m_xy = 10 in-plane modes (paper); 'exact' = full condensation
   divergence_bound_w_over_h: 50.0  # our choice: the von Karman modal model is meant for w ~ h (LCO ~ h,

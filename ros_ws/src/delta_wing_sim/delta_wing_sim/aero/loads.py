@@ -103,3 +103,21 @@ def lift_coefficient_operator(lat: Lattice, strips=None) -> tuple[np.ndarray, np
     ref = lat.area_ref if strips is None else float((lat.area * sel).sum())
     f1, f0 = force_operators(lat, sel, sel)
     return 2.0 * f1 / ref, 2.0 * f0 / ref
+
+
+def section_coefficient_operators(lat: Lattice, x_ref: float, where: str = "split",
+                                  strips=None) -> tuple[np.ndarray, np.ndarray]:
+    """(F1, F0) (2, n_total) of c_l and c_m about x = ``x_ref`` (nose up), for ``load_point`` where.
+
+    c_l = L / (rho U^2 / 2 S), c_m = M / (rho U^2 / 2 S c) with S the strips' area (the half
+    wing's ``area_ref`` for ``strips=None``) and c the reference chord ``lat.chord``.  The lift
+    row does not depend on the load point (its mode value is 1 at every point); the moment row
+    samples -(x - x_ref) at the points of ``load_points``.
+    """
+    nb = lat.n_wing
+    sel = np.ones(nb) if strips is None else np.isin(lat.strip[:nb], strips).astype(float)
+    ref = lat.area_ref if strips is None else float((lat.area * sel).sum())
+    (xa, _), (xb, _) = load_points(lat, where)
+    f1, f0 = force_operators(lat, np.vstack([sel, -(xa - x_ref) * sel / lat.chord]),
+                             np.vstack([sel, -(xb - x_ref) * sel / lat.chord]))
+    return 2.0 * f1 / ref, 2.0 * f0 / ref

@@ -21,6 +21,7 @@ import numpy as np
 from deltawing_contract import cli_types as T
 from deltawing_contract.settings import Schema, SettingsError
 
+from ..aero.loads import LOAD_POINTS
 from ..plant import build_plant
 from ..plant.config_schema import PLANT_YAML
 from ..plant.plant import PlantConfig, RunResult, load_config
@@ -163,6 +164,8 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
                         help=key_help("plant.inplane_option", "docs/structure.md"))
     parser.add_argument("--form", choices=("rom", "full"), default=FromConfig("plant.form"),
                         help=key_help("plant.form", "docs/plant.md"))
+    parser.add_argument("--load-point", choices=LOAD_POINTS, default=FromConfig("plant.load_point"),
+                        help=key_help("plant.load_point"))
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object on stdout (no progress bar)")
     parser.add_argument("--plot", metavar="DIR", default=None, type=T.output_dir,
@@ -179,7 +182,8 @@ def plant_config(args, **overrides) -> PlantConfig:
     cfg = PlantConfig.from_yaml(getattr(args, "config", None))
     linear = _opt(args, "linear", not cfg.nonlinear)
     changes = dict(nonlinear=not linear, inplane_option=_opt(args, "inplane", cfg.inplane_option),
-                   form=_opt(args, "form", cfg.form))
+                   form=_opt(args, "form", cfg.form),
+                   load_point=_opt(args, "load_point", cfg.load_point))
     changes.update(overrides)
     return replace(cfg, **changes)
 

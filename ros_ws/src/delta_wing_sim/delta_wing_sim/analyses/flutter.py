@@ -11,6 +11,7 @@ neighbour in mode shape and s-plane distance on a 0.5 m/s grid (plots only; the 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -46,6 +47,87 @@ def flutter_point(plant, speeds, progress=None) -> dict:
             Uf = brentq(lambda U: growth(plant, U)[0], speeds[k - 1], speeds[k], xtol=1e-4)
             return {"flutter_speed_mps": float(Uf), "flutter_frequency_hz": growth(plant, Uf)[1]}
     return {"flutter_speed_mps": None, "flutter_frequency_hz": None}
+
+
+class FullOrderFlutter:
+    """Linear flutter of the full-order plant as a small nonlinear eigenproblem (any lattice).
+
+    The plant's discrete-time eigenvalues lambda (``plant.linear``: Phi of the F_N = 0 step) are,
+    apart from the decaying aero and gust-register ones, the roots of the n_modes x n_modes
+
+        T(lambda) = (lambda + 1)/2 (s_T^2 + C s_T + K)
+                    - rho U^2 (F1 lambda + F0) lambda (lambda A + B)^{-1} E(U) [s_T I; I],
+
+    s_T = (2/dt)(lambda - 1)/(lambda + 1): the midpoint structural step of ``structure_form``
+    (v = s_T q, Q at t + 1/2) with the pencil's z-domain solution (``aero.frequency``, wake
+    eliminated exactly; valid off the unit circle).  No 645-size (or 3000-size for 30 x 30
+    boxes) eigenproblem: each T costs one wing-size solve.  A root is found by the secant method
+    on the eigenvalue of T nearest zero, in s = ln(lambda)/dt, from a guess (the ROM's critical
+    pole); the flutter speed is the zero of Re s(U) (Brent).  Checked against the plant's Phi
+    eigenvalues (tests/unit/test_flutter_by_load_point.py).
+    """
+
+    def __init__(self, model, system, rho: float):
+        self.model, self.system, self.rho = model, system, float(rho)
+        self.om = np.asarray(model.omega_rad_s, float)
+        self.C = 2.0 * np.asarray(model.damping_ratio, float) * self.om
+        self.n = int(model.n_modes)
+
+    def T(self, s: complex, U: float) -> np.ndarray:
+        from ..aero.frequency import harmonic_response
+        dt = self.system.dt(U)
+        lam = np.exp(s * dt)
+        st = (2.0 / dt) * (lam - 1.0) / (lam + 1.0)
+        cp = self.system.coupling
+        W = cp.E(U) @ np.vstack([st * np.eye(self.n), np.eye(self.n)])
+        g = harmonic_response(self.system.pencil, lam, W)
+        Q = self.rho * U * U * ((cp.F1 * lam + cp.F0) @ g)
+        return 0.5 * (lam + 1.0) * np.diag(st * st + self.C * st + self.om ** 2) - Q
+
+    def _mu(self, s, U):
+        ev = np.linalg.eigvals(self.T(s, U))
+        return ev[np.argmin(np.abs(ev))]
+
+    def pole(self, s0: complex, U: float, tol: float = 1e-11, max_iter: int = 60) -> complex:
+        """The root s (1/s) of T nearest the guess ``s0`` at speed U (secant)."""
+        s_a, s_b = complex(s0), complex(s0) * (1 + 1e-4)
+        f_a, f_b = self._mu(s_a, U), self._mu(s_b, U)
+        for _ in range(max_iter):
+            if f_b == f_a:
+                break
+            s_a, s_b, f_a = s_b, s_b - f_b * (s_b - s_a) / (f_b - f_a), f_b
+            f_b = self._mu(s_b, U)
+            if abs(s_b - s_a) <= tol * abs(s_b):
+                return s_b
+        raise RuntimeError(f"full-order pole did not converge at U = {U:g} m/s from s = {s0}")
+
+    def flutter(self, U0: float, s0: complex | None = None, rom_plant=None,
+                half_width: float = 2.0) -> dict:
+        """Flutter speed and frequency near U0; guess s0, else the ROM plant's critical pole at U0.
+
+        The critical pole is followed in U (each solve starts from the last root) and Re s = 0 is
+        bracketed within U0 +- half_width, widened once if needed."""
+        if s0 is None:
+            _, _, s = growth(rom_plant, U0)
+            s0 = s[np.argmax(s.real)]
+        state = {"s": complex(s0.real, abs(s0.imag))}
+
+        def sigma(U):
+            state["s"] = self.pole(state["s"], U)
+            return state["s"].real
+
+        s_mid = sigma(U0)
+        lo, hi = (U0, U0 + half_width) if s_mid < 0 else (U0 - half_width, U0)
+        for _ in range(3):
+            state_mid = state["s"]
+            if sigma(lo) < 0 <= sigma(hi):
+                break
+            state["s"] = state_mid
+            lo, hi = lo - half_width, hi + half_width
+        Uf = brentq(sigma, lo, hi, xtol=1e-5)
+        s = self.pole(state["s"], Uf)
+        return {"flutter_speed_mps": float(Uf), "flutter_frequency_hz": float(s.imag / (2 * np.pi)),
+                "s": complex(s)}
 
 
 def track_modes(model, eig_by_speed):
@@ -117,6 +199,42 @@ def flutter_analysis(plant, speeds, full_plant=None, progress=None) -> dict:
     return res
 
 
+def by_load_point(plant, speeds, full: bool = True, progress=None) -> dict:
+    """U_F and f_F of the plant's configuration for each of the four load points (aero.loads).
+
+    ``plant``: a linear plant (ROM or full form); its model, lattice, eigen-analysis (the ROM's,
+    speed and load-point independent) and config are reused, only the load point changes. Each
+    entry is the flutter point of that form (ROM: ``flutter_point`` on ``speeds``; full form: the
+    full order, ``FullOrderFlutter`` from the ROM's critical pole) and, with ``full``, a
+    ``full_order`` sub-entry (``FullOrderFlutter``). Same numbers as building the plant with
+    ``load_point`` set (tests/unit/test_flutter_by_load_point.py)."""
+    from ..aero.loads import LOAD_POINTS
+    from ..aero.system import AeroSystem
+    from ..plant import build_plant
+    tick = _tick(progress)
+    cfg = plant.config
+    eig = plant.system.eigen_analysis()
+    out = {}
+    for lp in LOAD_POINTS:
+        system = AeroSystem(plant.model, plant.system.lattice, load_point=lp,
+                            alpha=plant.system.pencil.alpha, eigen=eig)
+        rom = build_plant(U=float(speeds[0]), config=replace(cfg, load_point=lp, form="rom",
+                                                               nonlinear=False),
+                          model=plant.model, system=system)
+        r = flutter_point(rom, speeds, tick)
+        fo = None
+        if r["flutter_speed_mps"] is not None and (full or cfg.form == "full"):
+            f = FullOrderFlutter(rom.model, system, cfg.air_density_kg_m3).flutter(
+                r["flutter_speed_mps"], rom_plant=rom)
+            fo = {"flutter_speed_mps": f["flutter_speed_mps"],
+                  "flutter_frequency_hz": f["flutter_frequency_hz"]}
+        entry = dict(fo) if cfg.form == "full" and fo else dict(r)
+        if full and fo and cfg.form != "full":
+            entry["full_order"] = fo
+        out[lp] = entry
+    return out
+
+
 def plot(res: dict, out) -> list:
     plt = common.pyplot()
     U = np.array(res["speeds_mps"])
@@ -150,7 +268,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         default=common.FromConfig("analyses.flutter_speeds_m_s", common.range_text),
                         help=common.key_help("analyses.flutter_speeds_m_s", "or a,b,c"))
     parser.add_argument("--no-full", action="store_true",
-                        help="skip the full-order check of the flutter point (0.95 and 1.05 U_F)")
+                        help="skip the full-order checks: the plant's at 0.95 and 1.05 U_F, and by_load_point's "
+                             "full_order entries (docs/plant.md 'Load point')")
 
 
 @common.command("flutter")
@@ -164,6 +283,9 @@ def run(args) -> int:
     total = len(speeds) + len(fine_speeds(speeds)) + (2 if full is not None else 0)
     with common.progress(args, "flutter: V-g", total) as tick:
         res = flutter_analysis(plant, speeds, full, progress=tick)
+    with common.progress(args, "flutter: load points", 4 * len(speeds)) as tick:
+        res["load_point"] = plant.config.load_point
+        res["by_load_point"] = by_load_point(plant, speeds, full=not args.no_full, progress=tick)
     out = common.plot_dir(args)
     if out:
         plot(res, out)
@@ -172,5 +294,10 @@ def run(args) -> int:
     if "full_order" in res:
         lines.append(f"full order: {res['full_order']['flutter_speed_mps']} m/s, "
                      f"{res['full_order']['flutter_frequency_hz']} Hz")
+    for lp, r in res["by_load_point"].items():
+        fo = r.get("full_order")
+        lines.append(f"load point {lp:11s}: {r['flutter_speed_mps']} m/s, {r['flutter_frequency_hz']} Hz"
+                     + (f"; full order {fo['flutter_speed_mps']} m/s, {fo['flutter_frequency_hz']} Hz"
+                        if fo else "") + (" (used)" if lp == res["load_point"] else ""))
     common.emit(args, res, lines)
     return 0

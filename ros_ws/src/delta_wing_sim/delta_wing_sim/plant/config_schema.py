@@ -12,6 +12,8 @@ from deltawing_contract.limits import MAX_AIRSPEED_MPS
 from deltawing_contract.settings import (Bool, Choice, Float, FloatList, Int, Schema,
                                          grid_triple)
 
+from ..aero.loads import LOAD_POINTS
+
 #: Largest gust angle the gust sources accept (gust_generator.validation: small-angle limit).
 _MAX_GUST_DEG = 10.0
 
@@ -67,6 +69,9 @@ PLANT_SECTION = Schema({
     'form': Choice(('rom', 'full'), help="aerodynamics: 'rom' (R_a modes + static correction) "
                    "or 'full' (every vortex)"),
     'rom_modes': Int(min=1, help='retained aerodynamic modes R_a of the ROM'),
+    'load_point': Choice(LOAD_POINTS, help="where each box's pressure acts (aero.loads): "
+                         "'split' (KJ at the vortex, d(phi)/dt at the collocation point), or both "
+                         "at 'vortex', 'collocation' or 'centre'; docs/plant.md 'Load point'"),
     'nonlinear': Bool(help='von Karman cubic force F_N on (false: linear, F_N = 0)'),
     'inplane_option': Choice(('modes', 'exact'), help="in-plane model of the von Karman force: "
                              "'modes' (m_xy in-plane modes) or 'exact' (full condensation)"),

@@ -68,6 +68,7 @@ class PlantConfig:
     """Plant options; defaults from config/plant.yaml (sources there)."""
 
     U: float = 20.0
+    load_point: str = "split"      # where a box's load acts (aero.loads; docs/plant.md "Load point")
     air_density_kg_m3: float = 1.225
     form: str = "rom"              # 'rom' | 'full'
     rom_modes: int = 9
@@ -350,5 +351,8 @@ def build_plant(U: float | None = None, config: PlantConfig | None = None, model
         params = structure if isinstance(structure, StructureParams) else \
             load_structure_params(structure)
         model = build_structure(params.replace(inplane_option=cfg.inplane_option))
-    system = system or AeroSystem(model)
+    system = system or AeroSystem(model, load_point=cfg.load_point)
+    if system.coupling.load_point != cfg.load_point:
+        raise ValueError(f"the aero system's load_point {system.coupling.load_point!r} is not the "
+                         f"config's {cfg.load_point!r}")
     return Plant(model, system, cfg)
