@@ -8,7 +8,8 @@ import math
 import zlib
 
 MESSAGE_TYPES = ['GustChunk', 'WingStateChunk', 'ModeShapes', 'VibrometerRecord',
-                 'ScanPointResult', 'RigStatus', 'PlantProgress']
+                 'ScanPointResult', 'RigStatus', 'PlantProgress', 'ChannelChunk', 'IngestStatus', 'TwinResidual',
+                 'FlutterMargin']
 
 _INT_LIMITS = {'uint8': 255, 'octet': 255, 'uint32': 2**32 - 1, 'uint64': 2**64 - 1,
                'int32': 2**31 - 1, 'int64': 2**63 - 1}

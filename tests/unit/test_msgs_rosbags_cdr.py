@@ -60,3 +60,29 @@ def test_rosbags_encodes_what_rclpy_decodes(typestore, name):
     again = bytes(typestore.serialize_cdr(rb, f'delta_wing_msgs/msg/{name}'))
     assert len(again) == len(bytes(serialize_message(msg)))
     assert to_dict(deserialize_message(again, message_class(f'delta_wing_msgs/{name}'))) == to_dict(msg)
+
+
+
+def test_twin_messages_with_nothing_in_their_arrays_read_back_with_rosbags(typestore):
+    """Reference: rosbags' own CDR decoder. A residual of a pair not compared and a flutter-margin
+    estimate before two airspeeds are in carry no spectra / no speeds; the publishers fill those
+    float64[] with one NaN (deltawing_contract.stamps.float_array) so other tools read the bag (an
+    empty float64[] before another field made rosbags fail: 'CDR message size mismatch')."""
+    import math
+
+    from delta_wing_msgs.msg import FlutterMargin, TwinResidual
+    from deltawing_contract.stamps import float_array
+    m = TwinResidual()
+    for name in ('frequency_hz', 'measured_psd', 'model_psd', 'h1_measured_mag', 'h1_measured_phase_rad',
+                 'h1_model_mag', 'h1_model_phase_rad', 'coherence_measured', 'coherence_model'):
+        setattr(m, name, float_array([]))
+    m.disagreement, m.bound, m.warning = 0.2, 0.05, True
+    back = typestore.deserialize_cdr(bytes(serialize_message(m)), 'delta_wing_msgs/msg/TwinResidual')
+    assert math.isnan(back.frequency_hz[0]) and back.bound == 0.05 and back.warning
+    f = FlutterMargin()
+    for name in ('frequency_hz', 'damping_ratio', 'frequency_std_hz', 'damping_ratio_std', 'speeds_used_mps',
+                 'margins_used'):
+        setattr(f, name, float_array([]))
+    f.valid, f.reason = False, 'one airspeed so far'
+    back = typestore.deserialize_cdr(bytes(serialize_message(f)), 'delta_wing_msgs/msg/FlutterMargin')
+    assert back.reason == 'one airspeed so far' and len(back.speeds_used_mps) == 1

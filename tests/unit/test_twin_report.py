@@ -27,7 +27,8 @@ def test_summary_of_the_pairs():
     assert s['measured_over_model_rms']['per_point'] == {'P0': pytest.approx(np.sqrt(num / den), rel=1e-12)}
     counts = ('pairs', 'compared', 'not_compared', 'lost', 'above_bound', 'warnings')
     assert tuple(s[k] for k in counts) == (4, 3, 1, 1, 3, 1)
-    assert s['bound'] == 0.1 and s['nperseg'] == 256 and s['warn_after'] == 3
+    from deltawing_contract.parameters import table
+    assert s['bound'] == table('twin_residuals')['bound'].default and s['nperseg'] == 256 and s['warn_after'] == 3
     assert 0.9 < s['coherence_mean'] <= 1.0
     assert twin_summary(measured, []) is None
 

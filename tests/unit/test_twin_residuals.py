@@ -98,7 +98,7 @@ def _run(measured, model, **kw):
 
 def test_a_damping_change_trips_the_warning_and_small_noise_does_not(gust):
     """Model zeta 0.04, tunnel zeta 0.06 (same gust): rms ratio about sqrt(0.04 / 0.06) = 0.82,
-    D > 0.1 on every record, WARNING at the third in a row (defaults bound 0.1, warn_after 3).
+    D > 0.1 on every record, WARNING at the third in a row (defaults bound 0.05, warn_after 3).
     Tunnel = model + noise of 1 % of its rms: D < 0.01, no warning."""
     b4, a4 = sdof(0.04)
     b6, a6 = sdof(0.06)
@@ -114,7 +114,7 @@ def test_a_damping_change_trips_the_warning_and_small_noise_does_not(gust):
     assert seen[:3] == [False, False, True] and all(seen[2:])
     s = mon.summary()
     assert s['warnings'] == 1 and s['above_bound'] == s['pairs'] == len(model) and s['lost'] == 0
-    assert 'point P0: disagreement' in mon.warning_reason and '> bound 0.1 for' in mon.warning_reason
+    assert 'point P0: disagreement' in mon.warning_reason and '> bound 0.05 for' in mon.warning_reason
     noisy = v4 + 0.01 * np.std(v4) * np.random.default_rng(5).standard_normal(v4.size)
     mon, out = _run(records(noisy, gust), model)
     assert not mon.warning and mon.summary()['above_bound'] == 0

@@ -19,7 +19,7 @@ from delta_wing_msgs.msg import FlutterMargin, GustChunk, VibrometerRecord
 from deltawing_contract import qos, topics
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
-from deltawing_contract.stamps import seconds, split
+from deltawing_contract.stamps import float_array, seconds, split
 from deltawing_contract.status import State
 from rclpy.node import Node
 
@@ -41,7 +41,7 @@ def margin_message(e) -> FlutterMargin:
     m.n_records = int(e.n_records)
     for name in ('frequency_hz', 'damping_ratio', 'frequency_std_hz', 'damping_ratio_std', 'speeds_used_mps',
                  'margins_used'):
-        setattr(m, name, [float(v) for v in getattr(e, name)])
+        setattr(m, name, float_array(getattr(e, name)))   # [NaN] for none (README, Interfaces)
     m.valid, m.reason = bool(e.valid), str(e.reason)
     return m
 

@@ -77,6 +77,24 @@ def _spectra_png(a, out_dir):
     return 'spectra.png'
 
 
+def _model_sections(bag, out_dir, summary) -> list:
+    """The digital twin's and the flutter-margin monitor's parts of summary.json (docs/twin.md): only
+    for bags that hold them (model records beside measured ones; a stepped-airspeed run with records)."""
+    from .twin.flutter_report import flutter_margin_summary, write_flutter_margin_png
+    from .twin.report import twin_report
+    figs = []
+    twin = twin_report(bag, out_dir)
+    if twin is not None:
+        summary['twin'] = twin
+        figs += [os.path.basename(twin['figure'])] if twin.get('figure') else []
+    fm = flutter_margin_summary(bag)
+    if fm is not None:
+        summary['flutter_margin'] = fm
+        png = write_flutter_margin_png(fm, out_dir)
+        figs += [os.path.basename(png)] if png else []
+    return figs
+
+
 def make_report(bag, out_dir, ods_hz=None):
     """summary.json and PNGs of one bag: whatever of gust, plant response and vibrometer records it
     holds (a theory bag has no records, an imported bag may hold only records, a gust-generator
@@ -127,6 +145,7 @@ def make_report(bag, out_dir, ods_hz=None):
         th['gust_frequency_hz'] = f_gust
         summary['ods_theory'] = th
         figs.append(theory.figure(th, out_dir).name)
+    figs += _model_sections(bag, out_dir, summary)
     summary['figures'] = figs + [m[0] for m in made if m]
     from .compare.metrics import jsonable
     summary = jsonable(summary)
@@ -198,6 +217,18 @@ def run(args) -> int:
         print(f'theory vs measured, rms v/(h omega_F) at {len(th["points"])} points (gust {th["gust_frequency_hz"]:g} Hz, '
               f'f_F {th["flutter_frequency_hz"]:.2f} Hz): correlation r = {th["correlation_r"]:.3f}, '
               f'mean ratio measured/model {th["mean_ratio_measured_over_model"]:.3f}')
+    tw = s.get('twin')
+    if tw:
+        r = tw['measured_over_model_rms']
+        print(f'twin: measured/model rms {_f(r["overall"], ".4f")} over {tw["pairs"]} record pairs ('
+              + ', '.join(f'{k} {_f(v, ".4f")}' for k, v in list(r['per_point'].items())[:4])
+              + f'); {tw["warnings"]} above the bound {tw["bound"]:g}, {tw["lost"]} without a prediction')
+    fm = s.get('flutter_margin')
+    if fm:
+        lo, hi = fm.get('interval_mps') or (None, None)
+        print(f'flutter margin: predicted flutter speed {_f(fm.get("predicted_flutter_speed_mps"), ".2f")} m/s '
+              f'(1-sigma {_f(lo, ".2f")}..{_f(hi, ".2f")}) from '
+              + ', '.join(f'{u:g}' for u in fm.get('speeds_used_mps', [])) + ' m/s')
     for k in s.get('skipped', []):
         print(f'skipped: {k}')
     if s['damage']:

@@ -19,7 +19,7 @@ from delta_wing_msgs.msg import TwinResidual, VibrometerRecord
 from deltawing_contract import qos, topics
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
-from deltawing_contract.stamps import split
+from deltawing_contract.stamps import float_array, split
 from deltawing_contract.status import State
 from rclpy.node import Node
 
@@ -30,11 +30,11 @@ STEP_S = 0.1
 
 
 def _floats(a):
-    return [float(v) for v in np.asarray(a, float)]
+    return float_array(np.asarray(a, float).ravel())   # [NaN] for none (README, Interfaces)
 
 
 def residual_message(r, sequence) -> TwinResidual:
-    """The TwinResidual of a library Residual (NaN and empty arrays for a pair not compared)."""
+    """The TwinResidual of a library Residual (NaN, and [NaN] arrays, for a pair not compared)."""
     m = TwinResidual()
     rec = r.measured
     m.header.stamp.sec, m.header.stamp.nanosec = split(rec.stamp_s)

@@ -36,3 +36,13 @@ def stamp_ns(ns: int):
     from builtin_interfaces.msg import Time
     sec, nanosec = split_ns(ns)
     return Time(sec=sec, nanosec=nanosec)
+
+
+def float_array(values) -> list:
+    """A float64[] message field: the values as floats, [NaN] when there are none.
+
+    Never empty: Fast-CDR 2.x (the wheels' DDS) pads an empty float64[] to 8 bytes, the CDR spec and
+    rosbags do not, so a message with an empty float64[] before another field is unreadable by other
+    tools (README, Interfaces). Readers treat a single NaN as "none"."""
+    out = [float(v) for v in values]
+    return out if out else [float('nan')]

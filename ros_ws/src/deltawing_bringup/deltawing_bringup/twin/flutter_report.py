@@ -69,11 +69,15 @@ def _live(contents):
 
 def flutter_margin_summary(bag_path) -> dict | None:
     """{predicted_flutter_speed_mps, interval_mps, speeds_used_mps, per_speed, live_last} of a bag
-    with vibrometer records and a gust stream; None when it has no records or no airspeed."""
+    with vibrometer records and a gust stream at two airspeeds or more (or a monitor's /flutter_margin);
+    None otherwise."""
     from ..bag.contents import load
     contents = load(bag_path, topics=['/vibrometer/records', '/gust', '/flutter_margin'], require_messages=False)
     if not contents.decoded('/vibrometer/records') or not contents.decoded('/gust'):
         return None
+    speeds = {round(float(m.airspeed_mps), 1) for _, m in contents.decoded('/gust')}
+    if not contents.decoded('/flutter_margin') and len(speeds) < 2:
+        return None   # one airspeed and no monitor: nothing to extrapolate (and a report stays quick)
     params = _run_parameters(contents)
     mon, last = _recompute(contents, params)
     if last is None:

@@ -168,7 +168,7 @@ def _rms(x):
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else float('nan')
 
 
-def compare(measured: Record, model: Record, nperseg: int = 256, bound: float = 0.1) -> Residual:
+def compare(measured: Record, model: Record, nperseg: int = 256, bound: float = 0.05) -> Residual:
     """The residual of one pair (module docstring: NaN handling, the disagreement)."""
     r = Residual(measured, model, compared=False, bound=float(bound))
     if model.status == INVALIDATED:
@@ -300,7 +300,7 @@ class TwinMonitor:
     raise in summary 'warnings'); a compared pair within the bound clears it; a pair not
     compared leaves it as it is."""
 
-    def __init__(self, bound=0.1, nperseg=256, pair_timeout_s=10.0, warn_after=3):
+    def __init__(self, bound=0.05, nperseg=256, pair_timeout_s=10.0, warn_after=3):   # = NODES['twin_residuals']
         self.bound, self.nperseg = float(bound), int(nperseg)
         self.pair_timeout_s, self.warn_after = float(pair_timeout_s), int(warn_after)
         self.waiting_measured, self.waiting_model = {}, {}   # key -> (record, arrival)
