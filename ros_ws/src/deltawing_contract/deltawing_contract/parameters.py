@@ -215,9 +215,10 @@ NODES = {
         Param('gate_node', 'str', '', "the start gate counts only this node's readers (e.g. 'ingest'); '' = any"),
     ),
     'twin_residuals': (
-        Param('bound', 'float', 0.1, 'disagreement above this is a WARNING (docs/twin.md: the larger of |ln(rms '
-                                     'ratio)| and the coherence-weighted |ln| H1 magnitude error where the response '
-                                     'has its energy)', min=0.0, min_exclusive=True),
+        Param('bound', 'float', 0.05, 'disagreement above this is a WARNING (docs/twin.md: the larger of |ln(rms '
+                                      'ratio)| and the coherence-weighted |ln| H1 magnitude error where the response '
+                                      'has its energy; measured: 0.002-0.004 for the same model, 0.066-0.23 with '
+                                      'its damping 50 % up)', min=0.0, min_exclusive=True),
         Param('nperseg', 'int', 256, 'Welch segment length of the PSD and H1', 'samples', min=16, max=65536),
         _time('pair_timeout_s', 10.0, 'a measured record without its model record for this long is reported lost'),
         Param('warn_after', 'int', 3, 'this many records in a row above the bound raise the WARNING', min=1,
