@@ -144,7 +144,7 @@ def test_paper_44ms_sweeps_start_from_the_developed_lco(paper, natural_lco):
             t, g, w = c["t_s"], c["gust_deg"], c["w_over_h"]
             before = t < t_on
             assert np.all(g[before] == 0.0)
-            assert abs(t[np.flatnonzero(g)[0]] - t_on) <= 2 * dt      # the sweep starts at sin(0) = 0
+            assert abs(t[np.flatnonzero(g)[0]] - t_on) <= 3 * dt      # sin(0) = 0 first; t = end of a step
             assert np.max(np.abs(g)) == pytest.approx(a, rel=1e-3)
             x = w[before] - np.mean(w[before])
             up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
