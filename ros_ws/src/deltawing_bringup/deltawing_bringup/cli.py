@@ -24,6 +24,8 @@ COMMANDS = {
     'sweep': ('delta_wing_sim.analyses.sweep', 'sweep-gust response, envelopes, envelope frequency response'),
     'rms-vs-speed': ('delta_wing_sim.analyses.rms_map', 'rms w/h versus airspeed for several gust frequencies (Dask)'),
     'paper': ('delta_wing_sim.analyses.paper', "every theoretical figure of the paper: PNG + CSV + index.md"),
+    'calibrate': ('deltawing_bringup.calibrate_cli', 'fit damping, stiffening scale, gust gain to a measured bag; '
+                                                     'plant.yaml overlay'),
     'gust': ('gust_generator.cli', 'generate a gust record: time history, PSD, summary'),
     'launch': ('deltawing_bringup.launch.launcher', 'run a scenario: every node its own process, private domain'),
     'report': ('deltawing_bringup.report', 'numbers and PNGs of one run: PSDs over sweep periods, resonance'),

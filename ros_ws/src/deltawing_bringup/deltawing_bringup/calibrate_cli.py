@@ -1,0 +1,165 @@
+"""``rig calibrate BAG --params damping_ratio,stiffening_scale,gust_gain``: fit the plant's calibration
+knobs to a measured bag (docs/plant.md "Calibration").
+
+The fit is delta_wing_sim.analyses.calibrate (no ROS, no bags); this module is the bag side: it reads
+the bag with run_analysis.read_run (a rig bag, an imported one, an ingested tunnel one), takes the
+measured gust (/gust: angle, rate, instantaneous frequency, airspeed) and the response (the valid
+/vibrometer/records at their scan points, else the plant's /wing_state w_dot at the measurement
+point), and writes the fitted values as a plant.yaml overlay that ``--config`` of the analyses and
+the plant node's config_file read.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from deltawing_contract import cli_types as T
+from deltawing_contract.stamps import seconds
+
+from .run_analysis import read_run
+
+
+def measurement_from_bag(bag, airspeed_mps=None):
+    """The calibration's Measurement of a bag; CalibrationError (one line) when it cannot be used."""
+    from delta_wing_sim.analyses.calibrate import CalibrationError, Measurement
+    from gust_generator.analysis import frequency_track_hz
+    try:
+        run = read_run(bag)
+    except (OSError, ValueError) as exc:
+        raise CalibrationError(f'{bag}: cannot read the bag: {exc}') from None
+    if 'gust_rad' not in run or not np.isfinite(run['gust_rad']).any():
+        raise CalibrationError(f'{bag}: no /gust in the bag: the calibration drives the plant with the measured gust')
+    fs, g = run['fs'], run['gust_rad']
+    t0 = run.get('gust_first_index', 0) / fs
+    fi = np.asarray(run.get('gust_freq_hz', np.full(g.size, np.nan)), float)
+    notes = list(run['problems'])
+    if not np.isfinite(fi).any():
+        fi = np.asarray(frequency_track_hz(np.where(np.isfinite(g), g, 0.0), fs), float)
+        notes.append('gust frequency tracked from the gust record (the chunks carry none)')
+    U = airspeed_mps if airspeed_mps is not None else _airspeed(bag)
+    if U is None:
+        raise CalibrationError(f'{bag}: no airspeed in /gust or /wing_state; give --airspeed')
+    valid = [r for r in run['records'] if int(r.status) == 0]
+    common = dict(airspeed_mps=float(U), gust_rad=g, gust_fs_hz=fs, gust_freq_hz=fi, gust_t0_s=t0, notes=notes)
+    if valid:
+        t, v, x, y, dz = [], [], [], [], []
+        for r in valid:
+            vel = np.asarray(r.velocity_mps, float)
+            t.append(seconds(r.header.stamp) + np.arange(vel.size) / float(r.sample_rate_hz))
+            v.append(vel)
+            x.append(np.full(vel.size, float(r.position.x)))
+            y.append(np.full(vel.size, float(r.position.y)))
+            dz.append(np.full(vel.size, float(r.direction.z)))
+        cat = np.concatenate
+        return Measurement(t_s=cat(t), velocity_mps=cat(v), x_m=cat(x), y_m=cat(y), direction_z=cat(dz),
+                           source=f'{len(valid)} vibrometer records', **common)
+    if 'w_dot' in run and np.isfinite(run['w_dot']).any():
+        from delta_wing_sim.analyses.calibrate import plant_rows_t
+        wd = np.asarray(run['w_dot'], float)
+        dt = run['dt']
+        t = plant_rows_t(run.get('wing_first_index', 0) * dt, 1.0 / dt, wd.size)
+        same_rate = abs(1.0 / dt - fs) <= 1e-9 * fs
+        pt = _measurement_point()
+        return Measurement(t_s=t, velocity_mps=wd, x_m=np.full(wd.size, pt[0]), y_m=np.full(wd.size, pt[1]),
+                           direction_z=np.ones(wd.size), source='/wing_state w_dot', on_plant_rows=same_rate,
+                           **common)
+    raise CalibrationError(f'{bag}: no response in the bag (no valid /vibrometer/records, no /wing_state)')
+
+
+def _measurement_point():
+    from delta_wing_sim.structure.params import load_structure_params
+    p = load_structure_params()
+    return p.measurement_x_frac * p.root_chord_m, p.measurement_y_frac * p.span_m
+
+
+def _airspeed(bag):
+    from .bag.contents import load
+    c = load(bag, require_messages=True)
+    for topic in ('/gust', '/wing_state'):
+        if topic in c.topics:
+            for _, m in c.decoded(topic):
+                if float(m.airspeed_mps) > 0:
+                    return float(m.airspeed_mps)
+    return None
+
+
+def add_arguments(parser) -> None:
+    from delta_wing_sim.analyses import common
+    from delta_wing_sim.analyses.calibrate import PARAMETERS
+    parser.add_argument('bag', type=T.existing_path, help='a rig bag directory (rig launch --record, rig import, '
+                                                          'rig ingest): /gust and /vibrometer/records or /wing_state')
+    parser.add_argument('--params', default='damping_ratio,stiffening_scale,gust_gain',
+                        help='comma-separated plant.yaml keys to fit: ' + ', '.join(PARAMETERS))
+    common.add_config_arguments(parser)
+    parser.add_argument('--airspeed', type=float, default=None, metavar='M_S',
+                        help='airspeed U [m/s] (default: the bag\'s /gust airspeed_mps)')
+    parser.add_argument('--bin-hz', type=float, default=0.5, metavar='HZ',
+                        help='width of the gust-frequency bins of the rms feature [Hz]')
+    parser.add_argument('--band', default='1,', metavar='LO,HI',
+                        help='gust-frequency band fitted [Hz] (empty HI: the highest gust frequency)')
+    parser.add_argument('--min-level', type=float, default=0.05, metavar='FRACTION',
+                        help='bins whose measured rms is below this fraction of the largest are not fitted [1]')
+    parser.add_argument('--confidence', type=float, default=0.95, metavar='P',
+                        help='level of the confidence intervals [1]')
+    parser.add_argument('--out', default=None, metavar='FILE',
+                        help='plant.yaml overlay written with the fitted values (default: DIR/calibrated_plant.yaml '
+                             'with --plot DIR, else ./calibrated_plant.yaml)')
+    parser.add_argument('--json', action='store_true', help='print one JSON object on stdout (no progress bar)')
+    parser.add_argument('--plot', metavar='DIR', default=None, type=T.output_dir,
+                        help='write calibration.png (measured vs fitted rms per gust frequency) into DIR')
+
+
+def _band(text):
+    parts = [p.strip() for p in str(text).split(',')]
+    if len(parts) != 2:
+        raise ValueError(f"--band: give LO,HI in Hz, got '{text}'")
+    lo = float(parts[0]) if parts[0] else 0.0
+    hi = float(parts[1]) if parts[1] else None
+    if lo < 0 or (hi is not None and hi <= lo):
+        raise ValueError(f"--band: need 0 <= LO < HI, got '{text}'")
+    return lo, hi
+
+
+def run(args) -> int:
+    from delta_wing_sim.analyses import common
+    from delta_wing_sim.analyses.calibrate import CalibrationError, Calibrator, overlay_yaml, parse_params, plot
+    from deltawing_contract.settings import SettingsError
+    try:
+        names = parse_params(args.params)
+        band = _band(args.band)
+        if not (args.bin_hz > 0 and 0 <= args.min_level < 1 and 0 < args.confidence < 1):
+            raise CalibrationError('--bin-hz must be > 0, --min-level in [0, 1), --confidence in (0, 1)')
+        cfg = common.plant_config(args)
+        meas = measurement_from_bag(args.bag, args.airspeed)
+        cal = Calibrator(meas, config=cfg, structure=args.structure, bin_hz=args.bin_hz, band_hz=band,
+                         min_level=args.min_level)
+        with common.progress(args, 'calibrate (plant runs)', 60) as tick:
+            result = cal.fit(names, progress=tick, confidence=args.confidence)
+    except (CalibrationError, SettingsError) as exc:
+        print(f'rig calibrate: {exc}', file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else (Path(args.plot) if args.plot else Path('.')) / 'calibrated_plant.yaml'
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(overlay_yaml(result, cal.config, f'{args.bag} ({meas.source})'))
+    pngs = [str(p) for p in plot(cal, result, common.plot_dir(args))] if args.plot else []
+    doc = {n: {'value': p['value'], 'ci': p['ci']} for n, p in result['parameters'].items()}
+    doc.update({'residual': result['residual']['rms_log'], 'residual_detail': result['residual'],
+                'confidence': result['confidence'], 'correlation': result['correlation'],
+                'evaluations': result['evaluations'], 'converged': result['converged'],
+                'noise_floor_mps': result['noise_floor_mps'],
+                'airspeed_mps': meas.airspeed_mps, 'response': meas.source, 'notes': meas.notes,
+                'overlay': str(out), 'plots': pngs})
+    if args.json:
+        print(json.dumps(doc))
+    else:
+        for n, p in result['parameters'].items():
+            print(f"{n:17s} {p['value']:.6g}  [{p['ci'][0]:.6g}, {p['ci'][1]:.6g}] "
+                  f"({100 * result['confidence']:g} %)")
+        print(f"residual: rms log misfit {result['residual']['rms_log']:.4g} over {result['residual']['bins']} "
+              f"bins ({meas.source}, U = {meas.airspeed_mps:g} m/s, {result['evaluations']} fit evaluations)")
+        for note in meas.notes:
+            print(f'note: {note}')
+        print(f'overlay: {out}' + (f"; plots: {', '.join(pngs)}" if pngs else ''))
+    return 0
