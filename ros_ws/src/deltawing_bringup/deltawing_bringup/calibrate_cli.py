@@ -148,7 +148,7 @@ def run(args) -> int:
     doc.update({'residual': result['residual']['rms_log'], 'residual_detail': result['residual'],
                 'confidence': result['confidence'], 'correlation': result['correlation'],
                 'evaluations': result['evaluations'], 'converged': result['converged'],
-                'noise_floor_mps': result['noise_floor_mps'],
+                'noise_floor_mps': result['noise_floor_mps'], 'delay_s': result['delay_s'],
                 'airspeed_mps': meas.airspeed_mps, 'response': meas.source, 'notes': meas.notes,
                 'overlay': str(out), 'plots': pngs})
     if args.json:

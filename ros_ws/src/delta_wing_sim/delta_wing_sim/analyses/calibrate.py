@@ -124,6 +124,9 @@ class Calibrator:
         self._points(meas)
         self._bins(meas, bin_hz, band_hz, min_level, min_samples)
         self.evaluations = 0
+        self.delay_s = 0.0
+        if not meas.on_plant_rows:
+            self.delay_s = self._estimate_delay()
 
     # -- set-up ---------------------------------------------------------------------------------
     def _drive(self, m: Measurement) -> None:
@@ -231,12 +234,44 @@ class Calibrator:
         with np.errstate(invalid='ignore', divide='ignore'):
             return np.sqrt(s / c)
 
+    def _estimate_delay(self, max_s: float = 0.05) -> float:
+        """Delay of the measured response behind the model's (an instrument's anti-alias filter: the
+        emulated vibrometer's is 7-8 ms; a DAQ's channel skew): the lag in +-max_s that maximises the
+        correlation of the measured samples with the start model, refined by a parabola. The rms
+        features do not see the shift itself, but bins a few cycles long do see which samples of
+        the cycle they hold, so the model is compared at t - delay."""
+        values = {n: self.start(n) for n in PARAMETERS}
+        spline = self._velocity_splines(values)
+        step = 0.25e-3
+        lags = np.arange(-max_s, max_s + 0.5 * step, step)
+        corr = np.array([self._corr(self.v, spline(self.t - lag)) for lag in lags])
+        if not np.isfinite(corr).any():
+            return 0.0
+        i = int(np.nanargmax(corr))
+        if 0 < i < lags.size - 1 and np.all(np.isfinite(corr[i - 1:i + 2])):
+            a, b, c = corr[i - 1:i + 2]
+            den = a - 2 * b + c
+            return float(lags[i] + (0.5 * step * (a - c) / den if den < 0 else 0.0))
+        return float(lags[i])
+
+    @staticmethod
+    def _corr(a, b):
+        ok = np.isfinite(a) & np.isfinite(b)
+        if ok.sum() < 16:
+            return np.nan
+        return float(np.dot(a[ok], b[ok]) / np.sqrt(np.dot(a[ok], a[ok]) * np.dot(b[ok], b[ok])))
+
     # -- model ----------------------------------------------------------------------------------
     def plant(self, values: dict) -> Plant:
         return Plant(self.base.model, self.base.system, replace(self.config, **values), aero=self.base._base)
 
     def model_velocity(self, values: dict) -> np.ndarray:
         """The model's velocity at the measured samples (NaN after a divergence)."""
+        if self.meas.on_plant_rows:
+            return self._rows_velocity(values)
+        return self._velocity_splines(values)(self.t - self.delay_s)
+
+    def _rows_velocity(self, values: dict) -> np.ndarray:
         p = self.plant(values)
         if self.at_plant_point:
             r = p.run(self.gust, record_modes=False)
@@ -248,18 +283,36 @@ class Calibrator:
             qd[:r.n_steps] = r.q_dot
             rows = None
         self.evaluations += 1
-        if self.meas.on_plant_rows:
-            k = np.rint((self.t - self.t_rows[0]) * self.fs).astype(int)
-            if rows is not None:
-                return rows[k]
-            return np.einsum('kn,nk->k', qd[k], self.W[:, self.point_of]) * self.dz
+        k = np.rint((self.t - self.t_rows[0]) * self.fs).astype(int)
         if rows is not None:
-            return self._spline(rows)(self.t)
-        out = np.empty(self.t.size)
-        for j in range(self.W.shape[1]):
-            sel = self.point_of == j
-            out[sel] = self._spline(qd @ self.W[:, j])(self.t[sel]) * self.dz[sel]
-        return out
+            return rows[k]
+        return np.einsum('kn,nk->k', qd[k], self.W[:, self.point_of]) * self.dz
+
+    def _velocity_splines(self, values: dict):
+        """t -> the model's velocity at the measured samples' points at times t (cubic splines
+        through the plant's rows, one per scan point)."""
+        p = self.plant(values)
+        self.evaluations += 1
+        if self.at_plant_point:
+            r = p.run(self.gust, record_modes=False)
+            rows = np.full(self.gust.size, np.nan)
+            rows[:r.n_steps] = r.w_dot_m_s
+            sp = [self._spline(rows)]
+        else:
+            r = p.run(self.gust, record_modes=True)
+            qd = np.full((self.gust.size, p.n), np.nan)
+            qd[:r.n_steps] = r.q_dot
+            sp = [self._spline(qd @ self.W[:, j]) for j in range(self.W.shape[1])]
+
+        def at(t):
+            if len(sp) == 1:
+                return sp[0](t) * self.dz
+            out = np.empty(self.t.size)
+            for j, f in enumerate(sp):
+                sel = self.point_of == j
+                out[sel] = f(t[sel]) * self.dz[sel]
+            return out
+        return at
 
     def _spline(self, rows):
         ok = np.isfinite(rows)
@@ -321,7 +374,8 @@ class Calibrator:
             'rms_log': float(np.sqrt(np.mean(r ** 2))), 's': float(np.sqrt(s2)), 'bins': int(m),
             'dof': int(dof), 'cost': float(sol.cost)},
             'confidence': confidence, 'evaluations': int(sol.nfev), 'optimizer': sol.message,
-            'converged': bool(sol.success), 'noise_floor_mps': float(np.sqrt(self.noise_var)), 'start': dict(zip(names, (x0 * scale).tolist()))}
+            'converged': bool(sol.success), 'noise_floor_mps': float(np.sqrt(self.noise_var)),
+            'delay_s': float(self.delay_s), 'start': dict(zip(names, (x0 * scale).tolist()))}
         for i, n in enumerate(names):
             out['parameters'][n] = {'value': float(values[i]),
                                     'ci': [float(values[i] - tq * sig[i]), float(values[i] + tq * sig[i])],
