@@ -114,7 +114,6 @@ def test_one_line_errors(tmp_path, base, capsys):
     assert cli.main(['calibrate', str(tmp_path), '--params', 'dampign']) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'unknown parameter' in err
-    bag = write_bag(tmp_path / 'nogust', base, {}, duration_s=1.0, with_wing=True)
     # a bag without /wing_state and records: no response
     nowing = write_bag(tmp_path / 'gustonly', base, {}, duration_s=1.0, with_wing=False)
     assert cli.main(['calibrate', str(nowing)]) == 2
@@ -122,4 +121,3 @@ def test_one_line_errors(tmp_path, base, capsys):
     assert err.count('\n') == 1 and 'no response' in err
     with pytest.raises(CalibrationError):
         parse_params('damping_ratio,damping_ratio')
-    assert bag.exists()
