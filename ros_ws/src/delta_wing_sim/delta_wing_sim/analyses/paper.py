@@ -272,6 +272,7 @@ def step_lco(p: Paper) -> list[tuple[str, str]]:
 # --- 44 m/s cases from the developed natural LCO ------------------------------------------------
 ENVELOPE_BIN_HZ = 0.5   # envelope-to-frequency bins (sweep.sweep_response's bin_hz)
 LCO_LINE_BAND_HZ = 1.5  # the LCO line of an FFT: largest line of lco_part within this of the natural f
+MIN_PERIODS = 2         # gust periods a harmonic step's window needs for its LCO part (_lco_part_rms)
 
 
 def lco_part(w, dt: float, f: float) -> np.ndarray:
@@ -347,6 +348,14 @@ def jumps(freqs, up, down, fraction: float) -> list[dict]:
     return out
 
 
+def _lco_part_rms(row: dict, dt: float) -> float:
+    """rms of lco_part over a harmonic step's window; NaN where the window holds fewer than
+    MIN_PERIODS gust periods (one period puts every DFT bin on a harmonic of f: nothing resolved)."""
+    if "series" not in row or round(row["series"].size * dt * row["frequency_hz"]) < MIN_PERIODS:
+        return float("nan")
+    return common.rms(lco_part(row["series"], dt, row["frequency_hz"]))
+
+
 def lco_harmonic_response(p: Paper, amplitude_deg: float) -> dict:
     """Harmonic gust stepped up then down at the LCO speed from the developed LCO, the state carried
     from step to step (continuation.branch); rms, the gust line a1 and the rms of lco_part per step."""
@@ -358,9 +367,8 @@ def lco_harmonic_response(p: Paper, amplitude_deg: float) -> dict:
         rows = continuation.branch(plant, fs, amplitude_deg, d["harmonic_settle_s"], d["harmonic_measure_s"],
                                    keep_series=True)
         by_f = {r["frequency_hz"]: r for r in rows}
-        res[b] = np.array([[by_f[f]["rms"], by_f[f]["a1"],
-                            common.rms(lco_part(by_f[f]["series"], plant.dt, f)) if "series" in by_f[f]
-                            else np.nan] if f in by_f else [np.nan] * 3 for f in freqs])
+        res[b] = np.array([[by_f[f]["rms"], by_f[f]["a1"], _lco_part_rms(by_f[f], plant.dt)]
+                           if f in by_f else [np.nan] * 3 for f in freqs])
         res[f"status_{b}"] = rows[-1]["status"]
     nat = p.natural_lco()["rms_w_over_h"]
     res.update(freqs=freqs, amplitude_deg=amplitude_deg,
@@ -435,7 +443,7 @@ def step_lco_harmonic(p: Paper) -> list[tuple[str, str]]:
                     f"{d['harmonic_measure_s']:g} s): up peak {up[iu, 0]:.3f} at {f[iu]:g} Hz, down peak "
                     f"{dn[idn, 0]:.3f} at {f[idn]:g} Hz (natural LCO rms {nat['rms_w_over_h']:.3f}); "
                     f"{_jump_text(r['jumps'])}. Lower panel: rms of the LCO part (what is not at the gust's odd "
-                    f"harmonics); quenched (< {d['paper_44_lock_fraction']:g} of the natural rms) on the "
+                    f"harmonics; not resolved below {MIN_PERIODS} gust periods per window); quenched (< {d['paper_44_lock_fraction']:g} of the natural rms) on the "
                     f"up branch at {_band_text(r['locked']['up'])}, down {_band_text(r['locked']['down'])}."))
     return idx
 
