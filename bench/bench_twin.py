@@ -120,11 +120,11 @@ def run_twin(work, source_bag, chunk_s, seconds):
                     pid[name] = int(line.split('(pid ')[1].split(')')[0])
     threading.Thread(target=read, daemon=True).start()
     t_wait = time.monotonic() + 120
-    while not any('delta_wing_sim: state' in ln for ln in lines) or not any('ingest: state' in ln for ln in lines):
+    while len(pid) < 5:   # every node started
         if p.poll() is not None or time.monotonic() > t_wait:
             raise SystemExit(''.join(lines))
         time.sleep(0.1)
-    time.sleep(3.0)   # recorder, model vibrometer and bridge match the topics
+    time.sleep(8.0)   # the plant loads its model, recorder, model vibrometer and bridge match the topics
     cpu0 = {k: cpu_seconds(v) for k, v in pid.items()}
     w0 = time.monotonic()
     log = []
@@ -132,7 +132,11 @@ def run_twin(work, source_bag, chunk_s, seconds):
     w1 = time.monotonic()
     time.sleep(1.0)
     cpu1 = {k: cpu_seconds(v) for k, v in pid.items() if os.path.exists(f'/proc/{v}')}
-    p.wait(timeout=300)
+    try:
+        p.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise SystemExit('the twin run did not end:\n' + ''.join(lines))
     from deltawing_bringup.bag.contents import load
     c = load(bag)
     fs, block = cmap.daq['sample_rate_hz'], cmap.daq['block_samples']

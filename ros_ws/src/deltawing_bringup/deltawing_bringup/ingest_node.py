@@ -42,6 +42,11 @@ from vibrometer.node import record_message
 
 
 
+#: A start gate still closed this long after the start while data arrive: FAULT (our choice: the
+#: launcher's readers match within seconds; a gate that never opens held every block, silently).
+GATE_TIMEOUT_S = 30.0
+
+
 class UdpReceiver:
     """A thread that takes datagrams off the socket as they come (arrival time kept)."""
 
@@ -169,6 +174,9 @@ class IngestNode(Node):
             blocks = self.streams.pop()
         self.held += blocks
         if not self.gate.is_open(self._readers()):
+            if self.held and now - self.t_start > GATE_TIMEOUT_S and self.status.state != State.FAULT:
+                self.status.set(State.FAULT, f'data arrive but nothing goes out after {GATE_TIMEOUT_S:g} s: start gate '
+                                             f'{self.gate.waiting_reason(self._readers(), "/gust and /vibrometer/records")}')
             return
         for first, volts in self.held:
             self._publish(*self.core.feed(first, volts))
@@ -176,8 +184,10 @@ class IngestNode(Node):
         self._health(now)
 
     def _readers(self):
-        """Readers matched on every output topic (the recorder subscribes topic by topic)."""
-        return min(pub.get_subscription_count() for pub in (self.pub_gust, self.pub_rec, self.pub_chan))
+        """Readers matched on both streams every reader of the rig takes, /gust and /vibrometer/records
+        (the recorder subscribes topic by topic; the dashboard does not read /tunnel/channels, whose
+        recorder subscription the gate's delay covers)."""
+        return min(pub.get_subscription_count() for pub in (self.pub_gust, self.pub_rec))
 
     def _health(self, now):
         if self.t_last_data is None:
