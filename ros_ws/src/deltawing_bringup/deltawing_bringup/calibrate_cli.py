@@ -7,6 +7,31 @@ measured gust (/gust: angle, rate, instantaneous frequency, airspeed) and the re
 /vibrometer/records at their scan points, else the plant's /wing_state w_dot at the measurement
 point), and writes the fitted values as a plant.yaml overlay that ``--config`` of the analyses and
 the plant node's config_file read.
+
+Vibrometer records are compared through the instrument that made them, as a model handed to the
+fit (Measurement.instrument; the fit itself, in delta_wing_sim, does not import the vibrometer
+package: delta_wing_sim does not depend on it, deltawing_bringup depends on both). Modelled:
+
+* rig records (the emulated vibrometer node, instrument.Vibrometer): the model's modal
+  velocities and gust go through the model vibrometer of the twin (vibrometer.follow
+  RecordPredictor: the instrument's own anti-alias sampler, AntiAliasSampler, fed the plant steps
+  exactly as the node feeds them, row k at its stamp t0 + (k + 1) dt; the 256 Hz clock; the mode
+  values at the record's point interpolated on the plant's published mode-shape mesh, the bag's
+  /mode_shapes, else the model's own mesh, which is what the plant publishes; the beam's d_z),
+  predicted at each measured record's own first_sample_index and length. Instrument settings
+  (clock, filter band, ripple, attenuation): vibrometer.yaml (--vibrometer-config, default the
+  shipped file: the bag does not record them). Not modelled: the noise (taken off as a floor, see
+  the fit), dropouts (NaN samples are not compared), the overrange clip (overrange records are
+  not valid, not used);
+* ingested tunnel records (the bag holds /ingest/stats; tunnel/ldv.py LdvRecords): the LDV's
+  velocity sampled by the DAQ at its rate (the /gust rate) and cut into records by the same
+  library sampler at the DAQ rate: the model's velocity along the beam at each record's point
+  (a cubic spline through the plant's steps at the DAQ instants k / fs_daq), low-passed at the DAQ
+  rate with the band ldv.py uses (min(vibrometer.yaml bandwidth, 0.45 x record rate)), sampled
+  on the record clock, times d_z (ldv.py's mode value 1 times the beam's normal gain). One filter
+  per scan point, run over the whole stream: a multi-point schedule's filter transients at the
+  head's moves are not modelled (the instrument's own assumption, instrument.py), nor the
+  restarts after lost DAQ samples (the records they touch are invalidated and not used).
 """
 from __future__ import annotations
 
@@ -21,8 +46,9 @@ from deltawing_contract.stamps import seconds
 from .run_analysis import read_run
 
 
-def measurement_from_bag(bag, airspeed_mps=None):
-    """The calibration's Measurement of a bag; CalibrationError (one line) when it cannot be used."""
+def measurement_from_bag(bag, airspeed_mps=None, vibrometer_config=None):
+    """The calibration's Measurement of a bag; CalibrationError (one line) when it cannot be used.
+    vibrometer_config: the vibrometer.yaml the records were made with (None: the shipped one)."""
     from delta_wing_sim.analyses.calibrate import CalibrationError, Measurement
     from gust_generator.analysis import frequency_track_hz
     try:
@@ -53,8 +79,17 @@ def measurement_from_bag(bag, airspeed_mps=None):
             y.append(np.full(vel.size, float(r.position.y)))
             dz.append(np.full(vel.size, float(r.direction.z)))
         cat = np.concatenate
+        ingested = '/ingest/stats' in run['topics']
+        settings = _instrument_settings(vibrometer_config, valid, ldv=ingested)
+        if ingested:
+            instrument = ldv_instrument(valid, settings, fs)
+            what = 'ingested LDV records (DAQ-rate anti-alias filter modelled)'
+        else:
+            instrument = vibrometer_instrument(valid, settings, _mode_shapes(bag) if '/mode_shapes' in run['topics']
+                                               else None)
+            what = 'vibrometer records (anti-alias filter and clock modelled)'
         return Measurement(t_s=cat(t), velocity_mps=cat(v), x_m=cat(x), y_m=cat(y), direction_z=cat(dz),
-                           source=f'{len(valid)} vibrometer records', **common)
+                           source=f'{len(valid)} {what}', instrument=instrument, **common)
     if 'w_dot' in run and np.isfinite(run['w_dot']).any():
         from delta_wing_sim.analyses.calibrate import plant_rows_t
         wd = np.asarray(run['w_dot'], float)
@@ -66,6 +101,114 @@ def measurement_from_bag(bag, airspeed_mps=None):
                            direction_z=np.ones(wd.size), source='/wing_state w_dot', on_plant_rows=same_rate,
                            **common)
     raise CalibrationError(f'{bag}: no response in the bag (no valid /vibrometer/records, no /wing_state)')
+
+
+def _instrument_settings(path, records, ldv=False):
+    """InstrumentSettings of the vibrometer.yaml the records were made with, without noise and
+    dropouts; the records' rate must be its. ldv: the ingest's LDV records, whose rate is the
+    channel map's and whose band is min(bandwidth, 0.45 x rate) (tunnel/ldv.py)."""
+    from delta_wing_sim.analyses.calibrate import CalibrationError
+    from vibrometer.config import load_config
+    from vibrometer.instrument import InstrumentSettings
+    try:
+        inst = load_config(path)['instrument']
+    except (OSError, ValueError) as exc:
+        raise CalibrationError(f'--vibrometer-config: {exc}') from None
+    rates = sorted({float(r.sample_rate_hz) for r in records})
+    if len(rates) != 1:
+        raise CalibrationError(f'the records come at several sample rates ({rates} Hz)')
+    inst = dict(inst, noise_std_mps=0.0, dropout_probability=0.0)
+    if ldv:
+        inst.update(sample_rate_hz=rates[0], bandwidth_hz=min(inst['bandwidth_hz'], 0.45 * rates[0]))
+    s = InstrumentSettings.from_dict(inst)
+    if rates[0] != s.sample_rate_hz:
+        raise CalibrationError(f"the records are sampled at {rates[0]:g} Hz, {path or 'the shipped vibrometer.yaml'} "
+                               f'says {s.sample_rate_hz:g} Hz: give the --vibrometer-config they were made with')
+    return s
+
+
+def _mode_shapes(bag):
+    """(x, y, triangles, shapes) of the bag's /mode_shapes: the mesh the vibrometer interpolated on."""
+    from .bag.contents import load
+    c = load(bag, require_messages=True)
+    for _, m in c.decoded('/mode_shapes'):
+        return (np.asarray(m.x_m, float), np.asarray(m.y_m, float), np.asarray(m.triangles).reshape(-1, 3),
+                np.asarray(m.shapes, float).reshape(m.n_modes, m.n_points))
+    return None
+
+
+def _model_mesh(model):
+    x, y = model.mesh_points
+    return x, y, model.mesh_triangles.T, model.mode_values(x, y)
+
+
+def _scan_point(r):
+    from vibrometer.scan import ScanPoint
+    return ScanPoint(int(r.scan_point_index), str(r.scan_point_id), float(r.position.x), float(r.position.y),
+                     (float(r.direction.x), float(r.direction.y), float(r.direction.z)))
+
+
+def vibrometer_instrument(records, settings, mesh=None):
+    """Measurement.instrument of rig vibrometer records: the model vibrometer of the twin
+    (vibrometer.follow.RecordPredictor) predicting each record at its point and samples."""
+    from vibrometer.follow import MeasuredRecord, RecordPredictor
+    wanted = [MeasuredRecord(int(r.sequence), _scan_point(r), settings.sample_rate_hz, int(r.first_sample_index),
+                             len(r.velocity_mps)) for r in records]
+    keep_s = max(m.end for m in wanted) / settings.sample_rate_hz + 1.0
+    cache = {}
+
+    def predict(model, t_first_s, dt_s, q_dot, gust_rad):
+        if 'mesh' not in cache:
+            cache['mesh'] = mesh if mesh is not None else _model_mesh(model)
+        pred = RecordPredictor(settings, *cache['mesh'], keep_s=keep_s)
+        pred.feed_state(0, t_first_s, dt_s, q_dot, gust_rad)
+        out = []
+        for m in wanted:
+            out += pred.add(m)
+        out += pred.end()
+        by_seq = {o.schedule_number: o.velocity_mps for o in out}     # the measured record's sequence
+        return np.concatenate([np.asarray(by_seq[m.sequence], float) for m in wanted])
+    return predict
+
+
+def ldv_instrument(records, settings, daq_rate_hz):
+    """Measurement.instrument of ingested LDV records (tunnel/ldv.py): the model's beam velocity at
+    each record's point at the DAQ rate, through the library's anti-alias sampler at that rate."""
+    from scipy.interpolate import CubicSpline
+    from vibrometer.antialias import AntiAliasSampler
+    fs, bandwidth = settings.sample_rate_hz, settings.bandwidth_hz    # tunnel/ldv.py's (_instrument_settings)
+    pts = [_scan_point(r) for r in records]
+    keys = sorted({(p.x_m, p.y_m, p.direction) for p in pts})
+    col = [keys.index((p.x_m, p.y_m, p.direction)) for p in pts]
+    cache = {}
+
+    def predict(model, t_first_s, dt_s, q_dot, gust_rad):
+        if 'W' not in cache:
+            x = np.array([k[0] for k in keys])
+            y = np.array([k[1] for k in keys])
+            cache['W'] = np.asarray(model.mode_values(x, y)) * np.array([k[2][2] for k in keys])[None, :]
+        rows = q_dot @ cache['W']                                  # beam velocity per point, per step
+        n = rows.shape[0]
+        t_rows = t_first_s + np.arange(n) * dt_s
+        ok = np.isfinite(rows).all(axis=1)
+        n_ok = int(np.argmin(ok)) if not ok.all() else n
+        k0 = int(np.ceil(t_first_s * daq_rate_hz - 1e-9))
+        k1 = int(np.floor(t_rows[max(n_ok - 1, 0)] * daq_rate_hz + 1e-9))
+        sampler = AntiAliasSampler(len(keys), fs, bandwidth, settings.ripple_db, settings.attenuation_db)
+        idx, vals = np.zeros(0, int), np.zeros((0, len(keys)))
+        if n_ok >= 4 and k1 > k0:
+            daq = CubicSpline(t_rows[:n_ok], rows[:n_ok])(np.arange(k0, k1 + 1) / daq_rate_hz)
+            idx, vals = sampler.push(k0, k0 / daq_rate_hz, 1.0 / daq_rate_hz, daq)
+        out = []
+        for r, c, p in zip(records, col, pts):
+            j = int(r.first_sample_index) + np.arange(len(r.velocity_mps))
+            v = np.full(j.size, np.nan)
+            if idx.size:
+                inside = (j >= idx[0]) & (j <= idx[-1])
+                v[inside] = vals[j[inside] - idx[0], c] * p.normal_gain
+            out.append(v)
+        return np.concatenate(out)
+    return predict
 
 
 def _measurement_point():
@@ -93,6 +236,9 @@ def add_arguments(parser) -> None:
     parser.add_argument('--params', default='damping_ratio,stiffening_scale,gust_gain',
                         help='comma-separated plant.yaml keys to fit: ' + ', '.join(PARAMETERS))
     common.add_config_arguments(parser)
+    parser.add_argument('--vibrometer-config', default=None, metavar='FILE',
+                        help='the vibrometer.yaml the records were made with: clock and anti-alias filter of '
+                             'the instrument model (default: the shipped vibrometer/config/vibrometer.yaml)')
     parser.add_argument('--airspeed', type=float, default=None, metavar='M_S',
                         help='airspeed U [m/s] (default: the bag\'s /gust airspeed_mps)')
     parser.add_argument('--bin-hz', type=float, default=0.5, metavar='HZ',
@@ -132,7 +278,7 @@ def run(args) -> int:
         if not (args.bin_hz > 0 and 0 <= args.min_level < 1 and 0 < args.confidence < 1):
             raise CalibrationError('--bin-hz must be > 0, --min-level in [0, 1), --confidence in (0, 1)')
         cfg = common.plant_config(args)
-        meas = measurement_from_bag(args.bag, args.airspeed)
+        meas = measurement_from_bag(args.bag, args.airspeed, args.vibrometer_config)
         cal = Calibrator(meas, config=cfg, structure=args.structure, bin_hz=args.bin_hz, band_hz=band,
                          min_level=args.min_level)
         with common.progress(args, 'calibrate (plant runs)', 60) as tick:
@@ -148,7 +294,7 @@ def run(args) -> int:
     doc.update({'residual': result['residual']['rms_log'], 'residual_detail': result['residual'],
                 'confidence': result['confidence'], 'correlation': result['correlation'],
                 'evaluations': result['evaluations'], 'converged': result['converged'],
-                'noise_floor_mps': result['noise_floor_mps'], 'delay_s': result['delay_s'],
+                'noise_floor_mps': result['noise_floor_mps'], 'instrument_modelled': result['instrument'],
                 'airspeed_mps': meas.airspeed_mps, 'response': meas.source, 'notes': meas.notes,
                 'overlay': str(out), 'plots': pngs})
     if args.json:

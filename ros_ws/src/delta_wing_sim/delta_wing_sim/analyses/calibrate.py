@@ -7,8 +7,19 @@ fraction of the probe's gust angle reaching the wing): plant.yaml keys (plant/pl
 Method. The library plant is driven by the measured gust itself (resampled to its step rate U / dx
 by a cubic spline when it was recorded at another rate) at the measured airspeed, so model and
 measurement see the same sweep, period for period, and no steady-state assumption enters. The
-model's velocity at each measured sample (the record's point and beam direction, its sample time;
-a cubic spline through the plant's steps) is compared with the measured one through one feature:
+model's response is made like the measured one before any feature is taken:
+
+* measured by an instrument (``Measurement.instrument`` given: vibrometer records, the emulated
+  rig's or a tunnel LDV's through the ingest): the model's modal velocities go through that
+  instrument's own model, which returns the record the instrument would have made at each
+  measured sample (its point, beam direction, anti-alias filter, sampling clock; no noise). The
+  fit does not know the instrument: the bag side supplies it (deltawing_bringup/calibrate_cli.py,
+  with the vibrometer library; delta_wing_sim does not depend on vibrometer);
+* the plant's own rows (``on_plant_rows``: /wing_state w_dot): row for row;
+* otherwise (samples at other instants, no instrument): the model's velocity at each sample's
+  point and time, a cubic spline through the plant's steps.
+
+The comparison is through one feature:
 
     y_b = log rms(v over the samples whose instantaneous gust frequency lies in bin b),
 
@@ -23,16 +34,19 @@ shift of the first (nonlinear) resonance peak, and its effect grows with the lev
 from gust_gain by where in frequency the change sits (measured: docs/plant.md). The log makes the
 residual a relative error, so the flanks count as much as the peaks. Bins whose measured rms is
 below ``min_level`` of the largest are left out. Measurement noise adds its variance to every bin
-(a bias up, largest where the response is small): the white-noise variance is estimated from the
-measured response's PSD between 0.8 and 0.95 of its Nyquist frequency (above the gust band, where
-the structure's own response is small) and taken off the measured bins' mean squares.
+(a bias up, largest where the response is small): the white-noise variance is the measured
+response's PSD between 0.8 and 0.95 of its Nyquist frequency (above the gust band, where the
+structure's own response is small) in excess of the model's there (the structure and the filter's
+transition band put signal in that band too), times the Nyquist frequency, and is added to the
+model's mean square in every bin (so the measured features stay the data).
 
 Confidence intervals: from the Jacobian J at the optimum, covariance s^2 (J^T J)^-1 with
 s^2 = sum r^2 / (m - p) (m bins, p parameters), intervals value +- t_{0.975, m-p} sigma. This
-assumes the bins' residuals independent with one variance: the bins are disjoint sample sets, but
-a sweep's ringing carries response from one bin into the next, so the intervals are those of
-independent bins and may be optimistic where the residual is structured (the residual per bin is
-plotted). A parameter the features do not determine (J^T J singular) gets an infinite interval.
+assumes the bins' residuals independent with one variance: the bins are disjoint sample sets and
+white measurement noise is independent from sample to sample, but a sweep's ringing carries
+response from one bin into the next, so where the residual is structured (a model error rather
+than noise) the intervals are optimistic (the residual per bin is plotted). A parameter the
+features do not determine (J^T J singular) gets an infinite interval.
 
 Bag-free and ROS-free: a ``Measurement`` is arrays; deltawing_bringup/calibrate_cli.py reads a
 bag (rig, imported, ingested) into one and is the ``rig calibrate`` command.
@@ -40,6 +54,7 @@ bag (rig, imported, ingested) into one and is the ``rig calibrate`` command.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Callable, Optional
 
 import numpy as np
 from scipy import stats
@@ -71,7 +86,14 @@ class Measurement:
     velocity_mps at points x_m, y_m (arrays of the samples' length) along a beam of z component
     direction_z (the model's velocity there is W(x, y) . q_dot times direction_z).
     on_plant_rows: the response samples are the plant's own rows (``/wing_state`` w_dot): the model is
-    compared row for row."""
+    compared row for row.
+    instrument: the instrument that made the response samples, as a model:
+    ``instrument(model, t_first_s, dt_s, q_dot, gust_rad) -> (n_samples,)``, given the structural
+    model (mode shapes) and the model's modal velocities q_dot (n_steps, n_modes; row k at
+    t_first_s + k dt_s, NaN after a divergence) with the gust each step consumed, returns what
+    the instrument would have recorded at every response sample (velocity_mps order, beam
+    direction included; NaN where it makes no sample). The model is then compared with the
+    measurement through it instead of point-wise (module doc)."""
 
     airspeed_mps: float
     gust_rad: np.ndarray
@@ -86,6 +108,7 @@ class Measurement:
     source: str = ''
     on_plant_rows: bool = False
     notes: list = field(default_factory=list)
+    instrument: Optional[Callable] = None
 
 
 def parse_params(text: str) -> tuple:
@@ -124,9 +147,6 @@ class Calibrator:
         self._points(meas)
         self._bins(meas, bin_hz, band_hz, min_level, min_samples)
         self.evaluations = 0
-        self.delay_s = 0.0
-        if not meas.on_plant_rows:
-            self.delay_s = self._estimate_delay()
 
     # -- set-up ---------------------------------------------------------------------------------
     def _drive(self, m: Measurement) -> None:
@@ -164,8 +184,18 @@ class Calibrator:
             k = np.rint((t - self.t_rows[0]) * self.fs).astype(int)
             inside &= (k >= 0) & (k < self.gust.size)
             inside[inside] &= ~self.lost[k[inside]]
+        if m.instrument is not None and not m.on_plant_rows:
+            # the samples the instrument model makes from the model's run (a record that starts
+            # before the model's first step, or ends after its last, is not compared)
+            n = self.gust.size
+            probe = np.asarray(m.instrument(self.base.model, float(self.t_rows[0]), 1.0 / self.fs,
+                                            np.zeros((n, self.base.n)), np.zeros(n)), float)
+            if probe.shape != t.shape:
+                raise CalibrationError(f'the instrument model returned {probe.size} samples for {t.size}')
+            inside &= np.isfinite(probe)
         if not inside.any():
             raise CalibrationError('no response sample lies within the gust record')
+        self.inside = inside
         self.t, self.v = t[inside], v[inside]
         xy = np.stack([np.asarray(m.x_m, float)[inside], np.asarray(m.y_m, float)[inside]])
         pts, self.point_of = np.unique(xy.T, axis=0, return_inverse=True)
@@ -191,9 +221,10 @@ class Calibrator:
         b[b >= edges.size - 1] = -1
         nb = edges.size - 1
         count = np.bincount(b[b >= 0], minlength=nb)
-        self.noise_var = self._noise_variance()
-        with np.errstate(invalid='ignore'):
-            rms = np.sqrt(np.maximum(self._rms_bins(self.v, b, nb) ** 2 - self.noise_var, 0.0))
+        self._segments()
+        self.psd_meas = self._band_psd(self.v)
+        self.noise_var = 0.0
+        rms = self._rms_bins(self.v, b, nb)
         level = np.nanmax(np.where(count >= min_samples, rms, np.nan))
         use = (count >= min_samples) & (rms >= min_level * level) & (rms > 0)
         if np.count_nonzero(use) < 4:
@@ -204,27 +235,39 @@ class Calibrator:
         self.y_meas_all = rms
         self.y_meas = np.log(rms[use])
 
-    def _noise_variance(self) -> float:
-        """White measurement-noise variance of the response, from its PSD in 0.8-0.95 of its Nyquist
-        frequency (above the gust band, the structure's response there is small): mean PSD x fs / 2.
-        Per contiguous stretch of samples (a record, a run of rows), Welch, averaged."""
-        from scipy import signal
+    def _segments(self) -> None:
+        """Contiguous stretches of the response samples (a record, a run of rows) for the PSD."""
         dt = np.diff(self.t)
-        if dt.size == 0:
-            return 0.0
-        step = float(np.median(dt))
-        cuts = np.flatnonzero(np.abs(dt - step) > 0.01 * step) + 1
+        self.step = float(np.median(dt)) if dt.size else 1.0
+        self.cuts = np.flatnonzero(np.abs(dt - self.step) > 0.01 * self.step) + 1
+
+    def _band_psd(self, v) -> float:
+        """Mean one-sided PSD of v in 0.8-0.95 of its Nyquist frequency (above the gust band, where
+        the structure's response is small): Welch per contiguous stretch, weighted by its length.
+        NaN when no stretch is usable."""
+        from scipy import signal
         psd, weight, f = 0.0, 0, None
-        for seg in np.split(self.v, cuts):
+        for seg in np.split(np.asarray(v, float), self.cuts):
             if seg.size < 64 or not np.isfinite(seg).all():
                 continue
-            f, p = signal.welch(seg, 1.0 / step, nperseg=min(256, seg.size))
+            f, p = signal.welch(seg, 1.0 / self.step, nperseg=min(256, seg.size))
             psd, weight = psd + p * seg.size, weight + seg.size
         if f is None:
-            return 0.0
-        nyq = 0.5 / step
+            return np.nan
+        nyq = 0.5 / self.step
         band = (f >= 0.8 * nyq) & (f <= 0.95 * nyq)
-        return float(np.mean(psd[band] / weight) * nyq) if band.any() else 0.0
+        return float(np.mean(psd[band] / weight)) if band.any() else np.nan
+
+    def noise_variance(self, v_model) -> float:
+        """White measurement-noise variance: the measured PSD in the band of _band_psd above the
+        model's there (the model made like the measurement: through the instrument, or its rows),
+        times the Nyquist frequency; 0 if the model has as much. The band is not empty for a
+        noise-free record: the structure's response and the anti-alias filter's transition band
+        put signal there, which a floor from the measurement alone would take for noise."""
+        pm = self._band_psd(v_model)
+        if not (np.isfinite(self.psd_meas) and np.isfinite(pm)):
+            return 0.0
+        return float(max(self.psd_meas - pm, 0.0) * 0.5 / self.step)
 
     @staticmethod
     def _rms_bins(v, b, nb):
@@ -234,33 +277,6 @@ class Calibrator:
         with np.errstate(invalid='ignore', divide='ignore'):
             return np.sqrt(s / c)
 
-    def _estimate_delay(self, max_s: float = 0.05) -> float:
-        """Delay of the measured response behind the model's (an instrument's anti-alias filter: the
-        emulated vibrometer's is 7-8 ms; a DAQ's channel skew): the lag in +-max_s that maximises the
-        correlation of the measured samples with the start model, refined by a parabola. The rms
-        features do not see the shift itself, but bins a few cycles long do see which samples of
-        the cycle they hold, so the model is compared at t - delay."""
-        values = {n: self.start(n) for n in PARAMETERS}
-        spline = self._velocity_splines(values)
-        step = 0.25e-3
-        lags = np.arange(-max_s, max_s + 0.5 * step, step)
-        corr = np.array([self._corr(self.v, spline(self.t - lag)) for lag in lags])
-        if not np.isfinite(corr).any():
-            return 0.0
-        i = int(np.nanargmax(corr))
-        if 0 < i < lags.size - 1 and np.all(np.isfinite(corr[i - 1:i + 2])):
-            a, b, c = corr[i - 1:i + 2]
-            den = a - 2 * b + c
-            return float(lags[i] + (0.5 * step * (a - c) / den if den < 0 else 0.0))
-        return float(lags[i])
-
-    @staticmethod
-    def _corr(a, b):
-        ok = np.isfinite(a) & np.isfinite(b)
-        if ok.sum() < 16:
-            return np.nan
-        return float(np.dot(a[ok], b[ok]) / np.sqrt(np.dot(a[ok], a[ok]) * np.dot(b[ok], b[ok])))
-
     # -- model ----------------------------------------------------------------------------------
     def plant(self, values: dict) -> Plant:
         return Plant(self.base.model, self.base.system, replace(self.config, **values), aero=self.base._base)
@@ -269,7 +285,20 @@ class Calibrator:
         """The model's velocity at the measured samples (NaN after a divergence)."""
         if self.meas.on_plant_rows:
             return self._rows_velocity(values)
-        return self._velocity_splines(values)(self.t - self.delay_s)
+        if self.meas.instrument is not None:
+            return self._instrument_velocity(values)
+        return self._velocity_splines(values)(self.t)
+
+    def _instrument_velocity(self, values: dict) -> np.ndarray:
+        """The measured samples as the instrument would have recorded the model's run."""
+        p = self.plant(values)
+        r = p.run(self.gust, record_modes=True)
+        self.evaluations += 1
+        qd = np.full((self.gust.size, p.n), np.nan)
+        qd[:r.n_steps] = r.q_dot
+        g = np.where(np.arange(self.gust.size) < r.n_steps, self.gust, np.nan)
+        out = np.asarray(self.meas.instrument(p.model, float(self.t_rows[0]), 1.0 / self.fs, qd, g), float)
+        return out[self.inside]
 
     def _rows_velocity(self, values: dict) -> np.ndarray:
         p = self.plant(values)
@@ -324,7 +353,10 @@ class Calibrator:
         return lambda t: np.where(t <= tn, cs(np.minimum(t, tn)), np.nan)
 
     def model_rms(self, values: dict) -> np.ndarray:
-        return self._rms_bins(self.model_velocity(values), self.bin_of, self.nb)
+        """rms per bin of the model's response plus the measurement's noise (noise_variance)."""
+        v = self.model_velocity(values)
+        self.noise_var = self.noise_variance(v)
+        return np.sqrt(self._rms_bins(v, self.bin_of, self.nb) ** 2 + self.noise_var)
 
     def residual(self, values: dict) -> np.ndarray:
         y = self.model_rms(values)[self.use]
@@ -356,6 +388,7 @@ class Calibrator:
         sol = least_squares(fun, x0, bounds=(lo / scale, hi / scale), x_scale='jac', diff_step=1e-4,
                             xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=200)
         values = sol.x * scale
+        self.residual(dict(zip(names, values)))       # noise_var of the optimum
         r = sol.fun
         m, p = r.size, len(names)
         dof = max(1, m - p)
@@ -375,7 +408,8 @@ class Calibrator:
             'dof': int(dof), 'cost': float(sol.cost)},
             'confidence': confidence, 'evaluations': int(sol.nfev), 'optimizer': sol.message,
             'converged': bool(sol.success), 'noise_floor_mps': float(np.sqrt(self.noise_var)),
-            'delay_s': float(self.delay_s), 'start': dict(zip(names, (x0 * scale).tolist()))}
+            'instrument': self.meas.instrument is not None and not self.meas.on_plant_rows,
+            'start': dict(zip(names, (x0 * scale).tolist()))}
         for i, n in enumerate(names):
             out['parameters'][n] = {'value': float(values[i]),
                                     'ci': [float(values[i] - tq * sig[i]), float(values[i] + tq * sig[i])],
