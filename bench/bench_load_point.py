@@ -222,7 +222,10 @@ def part_ptera(ks=(0.4, 0.6, 0.8), U=38.7, meshes=((10, 12),), fine=(16, 12), fi
                     "lift_ratio_mag": abs(Lm / Lp), "lift_phase_deg": float(np.degrees(np.angle(Lm / Lp))),
                     "moment_ratio_mag": abs(Mm / Mp),
                     "moment_phase_deg": float(np.degrees(np.angle(Mm / Mp))),
-                    "moment_complex_error": abs(Mm - Mp) / abs(Mp)}
+                    "moment_complex_error": abs(Mm - Mp) / abs(Mp),
+                    # moment per lift as a lever (centre of pressure ahead of mid root chord),
+                    # project minus Ptera, in root chords: the load point's own measure
+                    "cp_offset_chord": abs(Mm / Lm - Mp / Lp) / lat.chord}
             cases.append(row)
             print(f"ptera {mode} k={k} mesh {nc}x{ns}: {el:.0f} s", file=sys.stderr, flush=True)
     return {"version": ps.__version__ if hasattr(ps, "__version__") else "5.1.0",
@@ -267,7 +270,8 @@ def part_refine(levels=(15, 20, 30)) -> dict:
     for where in LP:
         system = AeroSystem(model, load_point=where, eigen=eig)
         eig = system.eigen_analysis()
-        rom = build_plant(U=38.0, config=PlantConfig(nonlinear=False), model=model, system=system)
+        rom = build_plant(U=38.0, config=PlantConfig(nonlinear=False, load_point=where), model=model,
+                         system=system)
         guess = flutter_point(rom, np.arange(30.0, 50.01, 1.0))
         rows = []
         U0, s0 = guess["flutter_speed_mps"], None
@@ -326,23 +330,24 @@ def plots(res: dict, out: Path) -> list:
         fig, ax = plt.subplots(1, 2, figsize=(9, 3.8))
         for where in LP:
             d = rf["by_load_point"][where]
-            h = [1.0 / r["n"] for r in d["levels"]]
+            lv = sorted(d["levels"] + rf.get("extra_levels", {}).get(where, []), key=lambda r: r["n"])
+            h = [1.0 / r["n"] for r in lv]
             c = f"C{LP.index(where)}"
-            ax[0].plot(h, [r["flutter_speed_mps"] for r in d["levels"]], "o-", color=c, label=where)
-            ax[1].plot(h, [r["flutter_frequency_hz"] for r in d["levels"]], "o-", color=c)
+            ax[0].plot(h, [r["flutter_speed_mps"] for r in lv], "o-", color=c, label=where)
+            ax[1].plot(h, [r["flutter_frequency_hz"] for r in lv], "o-", color=c)
             e = d["speed_extrapolation"].get("p1_estimate")
             if e:
-                ax[0].plot([0, h[-1]], [e, d["levels"][-1]["flutter_speed_mps"]], ":", color=c)
+                ax[0].plot([0, 1.0 / d["levels"][-1]["n"]], [e, d["levels"][-1]["flutter_speed_mps"]], ":", color=c)
             e = d["frequency_extrapolation"].get("p1_estimate")
             if e:
-                ax[1].plot([0, h[-1]], [e, d["levels"][-1]["flutter_frequency_hz"]], ":", color=c)
+                ax[1].plot([0, 1.0 / d["levels"][-1]["n"]], [e, d["levels"][-1]["flutter_frequency_hz"]], ":", color=c)
         for a in ax:
             a.set_xlabel("1 / n (boxes per root chord)")
             a.set_xlim(left=0)
         ax[0].set_ylabel("U_F (m/s), full order")
         ax[1].set_ylabel("f_F (Hz)")
         ax[0].legend(fontsize=8)
-        ax[0].set_title("flutter vs lattice (dotted: p = 1 extrapolation)", fontsize=9)
+        ax[0].set_title("full-order flutter vs lattice n x n (dotted: p = 1 from 20, 30)", fontsize=9)
         fig.tight_layout()
         p = out / "load_point_refinement.png"
         fig.savefig(p, dpi=110)
@@ -356,14 +361,14 @@ def plots(res: dict, out: Path) -> list:
             k = [c["k"] for c in cs]
             for where in LP:
                 col = f"C{LP.index(where)}"
-                ax[0, j].plot(k, [c["project"][where]["moment_ratio_mag"] for c in cs], "o-", color=col, label=where)
-                ax[1, j].plot(k, [c["project"][where]["moment_phase_deg"] for c in cs], "o-", color=col)
-            ax[0, j].plot(k, [c["project"]["split"]["lift_ratio_mag"] for c in cs], "k--", lw=0.8, label="lift (all)")
-            ax[1, j].plot(k, [c["project"]["split"]["lift_phase_deg"] for c in cs], "k--", lw=0.8)
-            ax[0, j].set_title(f"delta, {mode}: project / PteraSoftware (moment, mid root chord)", fontsize=9)
+                ax[0, j].plot(k, [c["project"][where]["cp_offset_chord"] for c in cs], "o-", color=col, label=where)
+                ax[1, j].plot(k, [c["project"][where]["moment_ratio_mag"] for c in cs], "o-", color=col)
+            ax[1, j].plot(k, [c["project"]["split"]["lift_ratio_mag"] for c in cs], "k--", lw=0.8, label="lift (all)")
+            ax[0, j].set_title(f"delta, {mode}: project vs PteraSoftware 10x12", fontsize=9)
             ax[1, j].set_xlabel("k = omega c_root / 2U")
-        ax[0, 0].set_ylabel("|project / Ptera|")
-        ax[1, 0].set_ylabel("phase difference (deg)")
+        ax[0, 0].set_ylabel("|M/L (project) - M/L (Ptera)| / c")
+        ax[1, 0].set_ylabel("|M project / M Ptera| (mid root chord)")
+        ax[1, 0].legend(fontsize=7)
         ax[0, 0].legend(fontsize=7)
         fig.tight_layout()
         p = out / "load_point_ptera.png"
