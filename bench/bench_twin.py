@@ -6,11 +6,12 @@
    real speed, each datagram's send time logged) plays it as the emulated rig's DAQ would, into a
    live graph started by `rig launch`: ingest -> follower plant (/model) -> model vibrometer ->
    twin_residuals, with the Rerun dashboard saving an .rrd and the recorder.
-3. Printed JSON: the follower's compute speed (seconds of stream per CPU second of the plant process,
-   DDS included: a lower bound of the plant's own speed; goal >= 20), the tunnel sample -> predicted
+3. Printed JSON: the follower's compute speed (seconds of stream per CPU second of its worker
+   thread's resampling and plant steps, as the node reports it at the end; goal >= 20), the same per
+   CPU second of the whole plant process (message building and DDS included), the tunnel sample -> predicted
    record latency (recorder log time of a /model/vibrometer/records message minus the send time of
    the datagram holding that record's last sample; goal p99 < 100 ms) for the shipped channel map
-   (0.1 s gust chunks) and for one with 0.02 s chunks, CPU shares, and the machine. Run:
+   (0.1 s gust chunks) and for 0.05 and 0.02 s chunks, CPU shares, and the machine. Run:
     source tools/env.sh && python bench/bench_twin.py [SECONDS]
 """
 import json
@@ -155,8 +156,14 @@ def run_twin(work, source_bag, chunk_s, seconds):
     from deltawing_bringup.twin.report import read_twin, twin_summary
     t = read_twin(bag)
     s = twin_summary(t['measured'], t['model'], t['residuals']) or {}
+    import re
+    said = [m for ln in lines for m in re.findall(r'delta_wing_sim: state 0 \(stream ended: .*?([0-9.]+) s of stream in '
+                                                  r'([0-9.]+) s of follower compute .*?\+ ([0-9.]+) s publishing', ln)]
+    span, compute, publishing = (float(v) for v in said[-1]) if said else (math.nan,) * 3
     return {'gust_chunk_s': chunk_s, 'stream_s': round(seconds, 2), 'launch_exit': p.returncode,
-            'follower_stream_s_per_cpu_s': round(seconds / plant_cpu, 1) if plant_cpu > 0 else None,
+            'follower_compute_x_real_time': round(span / compute, 1) if compute > 0 else None,
+            'follower_thread_cpu_s': {'stepping': compute, 'publishing': publishing, 'stream_s': span},
+            'plant_process_stream_s_per_cpu_s': round(seconds / plant_cpu, 1) if plant_cpu > 0 else None,
             'cpu_share_of_one_core': share,
             'latency_s': {'definition': 'recorder log time of a predicted record - send time of the datagram '
                                         'holding its last sample', 'n': int(lat.size),
@@ -171,7 +178,7 @@ def main():
     seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
     work = tempfile.mkdtemp(prefix='bench-twin-')
     source = make_source_bag(work, seconds + 2.0)
-    runs = [run_twin(work, source, chunk, seconds) for chunk in (0.1, 0.02)]
+    runs = [run_twin(work, source, chunk, seconds) for chunk in (0.1, 0.05, 0.02)]
     print(json.dumps({'benchmark': 'digital twin at 44 m/s, live: follower speed and sample -> prediction latency',
                       'machine': machine_info(), 'runs': runs, 'work_dir': work}, indent=2))
     return 0

@@ -57,6 +57,8 @@ class FollowMode:
         self.source_ran = set()
         self.ended = False
         self.sequence = 0
+        self.compute_s = self.publish_s = 0.0   # thread CPU of the follower and of publishing [s]
+        self.t_first_s = None                   # stream time of the first measured sample
         self.warn_until, self.warn_reason = 0.0, ''
         self.gate = StartGate(p['start_after_subscribers'])
         node.create_subscription(GustChunk, topics.GUST.name, self.on_gust, qos.subscription(topics.GUST))
@@ -118,7 +120,9 @@ class FollowMode:
             return
         got = False
         while self.inbox:
-            f.offer(self.inbox.popleft())
+            chunk = self.inbox.popleft()
+            self.t_first_s = chunk.t0_s if self.t_first_s is None else self.t_first_s
+            f.offer(chunk)
             got = True
         if got:
             self.ended = False
@@ -126,7 +130,12 @@ class FollowMode:
         while f.backlog and self.running:
             while self.inbox:
                 f.offer(self.inbox.popleft())
-            self._publish(f.process(max_chunks=1))
+            c0 = time.thread_time()
+            blocks = f.process(max_chunks=1)
+            c1 = time.thread_time()
+            self._publish(blocks)
+            self.compute_s += c1 - c0                     # the follower: resampling and plant steps
+            self.publish_s += time.thread_time() - c1     # messages out (conversion, DDS write)
         if f.diverged:
             self.status.set(State.DIVERGED, f'{f.diverged}; run stopped')
             return
@@ -184,8 +193,11 @@ class FollowMode:
 
     def _counts(self):
         f = self.follower
+        span = (f.t_state_s - self.t_first_s) if f.t_state_s is not None and self.t_first_s is not None else 0.0
+        speed = f'{span / self.compute_s:.0f}' if self.compute_s > 0 else '-'
         return (f'{f.gaps} gaps ({f.gap_samples} samples), {f.resyncs} resyncs ({f.dropped_samples} samples '
-                f'dropped), {f.airspeed_switches} airspeed switches')
+                f'dropped), {f.airspeed_switches} airspeed switches; {span:.2f} s of stream in {self.compute_s:.3f} s '
+                f'of follower compute ({speed} x real time) + {self.publish_s:.3f} s publishing')
 
     def _progress(self):
         f = self.follower

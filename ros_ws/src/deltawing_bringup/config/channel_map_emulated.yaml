@@ -16,7 +16,9 @@ daq:
 records:
   sample_rate_hz: 256.0        # rig brief: velocity sampled at 256 samples/s
   samples_per_record: 600      # rig brief: a record is 600 samples at one point
-  chunk_s: 0.1                 # our choice: GustChunk / ChannelChunk length
+  chunk_s: 0.05                # our choice: GustChunk / ChannelChunk length; 0.05 s keeps the twin's tunnel sample ->
+                               # predicted record latency p99 at 76 ms with the follower at 44x real time (bench_twin.py;
+                               # 0.1 s: p99 110 ms, 78x; 0.02 s: 79 ms, 25x)
 channels:
   gust_probe:
     role: gust_angle
