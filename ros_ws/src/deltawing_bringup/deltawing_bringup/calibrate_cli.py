@@ -81,15 +81,17 @@ def measurement_from_bag(bag, airspeed_mps=None, vibrometer_config=None):
         cat = np.concatenate
         ingested = '/ingest/stats' in run['topics']
         settings = _instrument_settings(vibrometer_config, valid, ldv=ingested)
+        extra = {}
         if ingested:
             instrument = ldv_instrument(valid, settings, fs)
+            extra = ldv_noise(settings, fs)
             what = 'ingested LDV records (DAQ-rate anti-alias filter modelled)'
         else:
             instrument = vibrometer_instrument(valid, settings, _mode_shapes(bag) if '/mode_shapes' in run['topics']
                                                else None)
             what = 'vibrometer records (anti-alias filter and clock modelled)'
         return Measurement(t_s=cat(t), velocity_mps=cat(v), x_m=cat(x), y_m=cat(y), direction_z=cat(dz),
-                           source=f'{len(valid)} {what}', instrument=instrument, **common)
+                           source=f'{len(valid)} {what}', instrument=instrument, **extra, **common)
     if 'w_dot' in run and np.isfinite(run['w_dot']).any():
         from delta_wing_sim.analyses.calibrate import plant_rows_t
         wd = np.asarray(run['w_dot'], float)
@@ -209,6 +211,20 @@ def ldv_instrument(records, settings, daq_rate_hz):
             out.append(v)
         return np.concatenate(out)
     return predict
+
+
+def ldv_noise(settings, daq_rate_hz):
+    """The noise of ingested LDV records entered before the DAQ-rate filter (the decoder's, the
+    DAQ's): its PSD is read in the pass band, 0.5-0.75 of the record Nyquist frequency (above the
+    gust band, below the filter's edge), and its variance is that PSD times the filter's equivalent
+    noise bandwidth int_0^{fs_daq / 2} |H|^2 df (scipy.signal.sosfreqz)."""
+    from scipy import signal
+    from scipy.integrate import trapezoid
+    from vibrometer.antialias import design_lowpass
+    nyq = 0.5 * settings.sample_rate_hz
+    sos = design_lowpass(daq_rate_hz, settings.bandwidth_hz, nyq, settings.ripple_db, settings.attenuation_db)
+    f, h = signal.sosfreqz(sos, worN=8192, fs=daq_rate_hz)
+    return {'noise_band_hz': (0.5 * nyq, 0.75 * nyq), 'noise_bandwidth_hz': float(trapezoid(np.abs(h) ** 2, f))}
 
 
 def _measurement_point():

@@ -37,8 +37,11 @@ below ``min_level`` of the largest are left out. Measurement noise adds its vari
 (a bias up, largest where the response is small): the white-noise variance is the measured
 response's PSD between 0.8 and 0.95 of its Nyquist frequency (above the gust band, where the
 structure's own response is small) in excess of the model's there (the structure and the filter's
-transition band put signal in that band too), times the Nyquist frequency, and is added to the
-model's mean square in every bin (so the measured features stay the data).
+transition band put signal in that band too), times the noise's equivalent bandwidth (the Nyquist
+frequency: noise added after any filter, as the emulated vibrometer adds it), and is added to the
+model's mean square in every bin (so the measured features stay the data). A measurement whose
+noise went through the instrument's filter (a tunnel LDV's, before the DAQ) gives its own band and
+bandwidth (``Measurement.noise_band_hz``, ``noise_bandwidth_hz``).
 
 Confidence intervals: from the Jacobian J at the optimum, covariance s^2 (J^T J)^-1 with
 s^2 = sum r^2 / (m - p) (m bins, p parameters), intervals value +- t_{0.975, m-p} sigma. This
@@ -109,6 +112,10 @@ class Measurement:
     on_plant_rows: bool = False
     notes: list = field(default_factory=list)
     instrument: Optional[Callable] = None
+    #: where the white-noise PSD is read [Hz] (None: 0.8-0.95 of the samples' Nyquist frequency) and
+    #: the noise's equivalent bandwidth int |H|^2 df [Hz] (None: the Nyquist frequency)
+    noise_band_hz: Optional[tuple] = None
+    noise_bandwidth_hz: Optional[float] = None
 
 
 def parse_params(text: str) -> tuple:
@@ -242,9 +249,9 @@ class Calibrator:
         self.cuts = np.flatnonzero(np.abs(dt - self.step) > 0.01 * self.step) + 1
 
     def _band_psd(self, v) -> float:
-        """Mean one-sided PSD of v in 0.8-0.95 of its Nyquist frequency (above the gust band, where
-        the structure's response is small): Welch per contiguous stretch, weighted by its length.
-        NaN when no stretch is usable."""
+        """Mean one-sided PSD of v in the noise band (default 0.8-0.95 of its Nyquist frequency:
+        above the gust band, where the structure's response is small): Welch per contiguous
+        stretch, weighted by its length. NaN when no stretch is usable."""
         from scipy import signal
         psd, weight, f = 0.0, 0, None
         for seg in np.split(np.asarray(v, float), self.cuts):
@@ -255,7 +262,8 @@ class Calibrator:
         if f is None:
             return np.nan
         nyq = 0.5 / self.step
-        band = (f >= 0.8 * nyq) & (f <= 0.95 * nyq)
+        lo, hi = self.meas.noise_band_hz or (0.8 * nyq, 0.95 * nyq)
+        band = (f >= lo) & (f <= hi)
         return float(np.mean(psd[band] / weight)) if band.any() else np.nan
 
     def noise_variance(self, v_model) -> float:
@@ -267,7 +275,8 @@ class Calibrator:
         pm = self._band_psd(v_model)
         if not (np.isfinite(self.psd_meas) and np.isfinite(pm)):
             return 0.0
-        return float(max(self.psd_meas - pm, 0.0) * 0.5 / self.step)
+        bandwidth = self.meas.noise_bandwidth_hz or 0.5 / self.step
+        return float(max(self.psd_meas - pm, 0.0) * bandwidth)
 
     @staticmethod
     def _rms_bins(v, b, nb):
