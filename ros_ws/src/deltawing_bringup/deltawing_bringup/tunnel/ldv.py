@@ -40,7 +40,10 @@ class LdvRecords:
         self.schedule = ScanSchedule.from_seconds(points, self.settings.sample_rate_hz, dwell,
                                                   float(sched.get('move_time_s', 0.0)),
                                                   float(sched.get('start_time_s', 0.0)), cycles=None)
-        self.instrument = Vibrometer(self.settings, self.schedule, np.ones((len(points), 1)))
+        # the channel already is the velocity along the beam: the instrument's beam projection
+        # (W x direction . e_z) must give it back unscaled, so the one mode value is 1 / (d . e_z)
+        self.instrument = Vibrometer(self.settings, self.schedule,
+                                     np.array([[1.0 / p.normal_gain] for p in points]))
         self.channel = channel
 
     def feed(self, first_index: int, daq_rate_hz: float, velocity_mps, reference_rad=None):
