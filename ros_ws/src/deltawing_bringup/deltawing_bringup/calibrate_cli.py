@@ -25,10 +25,11 @@ package: delta_wing_sim does not depend on it, deltawing_bringup depends on both
   not valid, not used);
 * ingested tunnel records (the bag holds /ingest/stats; tunnel/ldv.py LdvRecords): the LDV's
   velocity sampled by the DAQ at its rate (the /gust rate) and cut into records by the same
-  library sampler at the DAQ rate: the model's velocity along the beam at each record's point
+  library sampler at the DAQ rate: the model's plate-normal velocity at each record's point
   (a cubic spline through the plant's steps at the DAQ instants k / fs_daq), low-passed at the DAQ
   rate with the band ldv.py uses (min(vibrometer.yaml bandwidth, 0.45 x record rate)), sampled
-  on the record clock, times d_z (ldv.py's mode value 1 times the beam's normal gain). One filter
+  on the record clock, times d_z: the component along the beam, which the LDV measures and ldv.py
+  passes through unscaled. One filter
   per scan point, run over the whole stream: a multi-point schedule's filter transients at the
   head's moves are not modelled (the instrument's own assumption, instrument.py), nor the
   restarts after lost DAQ samples (the records they touch are invalidated and not used).
