@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from delta_wing_sim.follower import MARGIN, Follower, MeasuredGust
+from delta_wing_sim.follower import MARGIN, REFERENCE_STATION_X_M, Follower, MeasuredGust
 from delta_wing_sim.plant import build_plant
 
 DAQ_HZ = 2560.0
@@ -108,16 +108,18 @@ def test_follower_at_the_plant_rate_reproduces_a_library_run(base):
     assert err < 1e-4, err
 
 
-def test_a_lost_chunk_is_a_gap_the_state_is_kept_and_nothing_is_interpolated(base):
-    """Chunk 10 (samples 1000..1099 at the plant rate) lost: the follower steps 0..999, then
-    1100.. with the state it had: equal to one plant run over x[:1000] then x[1100:] (reference).
-    Then a NaN run inside a chunk is the same kind of gap."""
+def test_a_lost_chunk_is_a_gap_stepped_with_zero_gust_and_nothing_is_interpolated(base):
+    """Chunk 10 (samples 1000..1099 at the plant rate) lost: the follower steps 0..999, steps
+    the gap's 100 grid times with zero gust (unpublished), then 1100..: equal to one plant run over
+    x[:1000], zeros(100), x[1100:] (reference). Then a NaN run inside a chunk is the same kind of gap."""
     dt = base.dt
     x = gust_signal(np.arange(3000) * dt)
     chunks = chunks_of(x, 1.0 / dt, iter(lambda: 100, None))
     f, b = follow(fresh(base), chunks[:10] + chunks[11:])
     ref = fresh(base)
-    w_ref = np.concatenate([ref.run(x[:1000]).w_dot_m_s, ref.run(x[1100:]).w_dot_m_s])
+    w_ref = np.concatenate([ref.run(x[:1000]).w_dot_m_s, ref.run(np.zeros(100)).w_dot_m_s[:0],
+                            ref.run(x[1100:]).w_dot_m_s])
+    assert f.zero_gust_steps == 100
     assert np.array_equal(steps(b), np.r_[0:1000, 1100:3000])
     assert np.abs(cat(b, 'w_dot_mps') - w_ref).max() < 1e-9 * np.abs(w_ref).max()
     assert f.gaps == 1 and f.gap_samples == 100
@@ -128,7 +130,8 @@ def test_a_lost_chunk_is_a_gap_the_state_is_kept_and_nothing_is_interpolated(bas
     y[2010:2047] = np.nan
     f2, b2 = follow(fresh(base), chunks_of(y, 1.0 / dt, iter(lambda: 100, None)))
     ref = fresh(base)
-    w_ref = np.concatenate([ref.run(x[:2010]).w_dot_m_s, ref.run(x[2047:]).w_dot_m_s])
+    w_ref = np.concatenate([ref.run(x[:2010]).w_dot_m_s, ref.run(np.zeros(37)).w_dot_m_s[:0],
+                            ref.run(x[2047:]).w_dot_m_s])
     assert np.array_equal(steps(b2), np.r_[0:2010, 2047:3000])
     assert np.abs(cat(b2, 'w_dot_mps') - w_ref).max() < 1e-9 * np.abs(w_ref).max()
     assert f2.gaps == 1 and f2.gap_samples == 37 and np.isfinite(cat(b2, 'gust_angle_rad')).all()
@@ -206,3 +209,55 @@ def test_airspeed_switches_only_beyond_the_tolerance(base):
     w_ref = np.r_[w1, w2]
     assert np.abs(cat(b, 'w_dot_mps') - w_ref).max() < 1e-8 * np.abs(w_ref).max()
     assert [e.kind for e in f.events] == ['airspeed']
+
+
+def test_a_probe_upstream_is_shifted_by_the_convection_delay(base):
+    """The gust measured 0.3 m upstream of the plant's reference station (the apex) is the same
+    gust 0.3 / U earlier: fed those samples with station_x_m = -0.3, the follower reproduces a
+    plain Plant.run of the gust at the apex (reference), on the grid shifted by 0.3 / U."""
+    dt, U = base.dt, 20.0
+    delay = 0.3 / U
+    n = int(2.0 / dt)
+    g = gust_signal(np.arange(n) * dt)                      # apex gust at m dt
+    ref = fresh(base).run(g)
+    probe = [MeasuredGust(c.sequence, c.first_sample_index, c.sample_rate_hz, c.angle_rad, U,
+                          c.t0_s - delay, station_x_m=REFERENCE_STATION_X_M - 0.3)
+             for c in chunks_of(g, 1.0 / dt, iter(lambda: 100, None))]   # the probe sees g(k dt) at k dt - delay
+    f, b = follow(fresh(base), probe)
+    assert f.convection_delay_s(-0.3) == pytest.approx(-delay)
+    assert np.array_equal(steps(b), np.arange(n))
+    assert np.allclose(times(b), np.arange(n) * dt, rtol=0, atol=1e-12)   # the apex gust's own times
+    assert np.abs(cat(b, 'w_dot_mps') - ref.w_dot_m_s).max() < 1e-9 * np.abs(ref.w_dot_m_s).max()
+
+
+def test_duplicates_are_counted_and_a_restart_reanchors(base):
+    """A chunk sent twice is counted and dropped (output unchanged); a source restart (first
+    sample index back to 0 after 1500 samples, beyond the kept history) is an event, the grid
+    re-anchors at the new first sample with a one-step jump, and the follower goes on: the steps
+    after it equal a plant run from the kept state over the restarted stream (reference)."""
+    dt = base.dt
+    x = gust_signal(np.arange(1500) * dt)
+    ch = chunks_of(x, 1.0 / dt, iter(lambda: 100, None))
+    f, b = follow(fresh(base), ch[:5] + [ch[4]] + ch[5:] + chunks_of(x[:1000], 1.0 / dt, iter(lambda: 100, None)))
+    assert f.duplicates == 1 and f.duplicate_samples == 100
+    assert f.restarts == 1 and [e.kind for e in f.events] == ['restart']
+    s = steps(b)
+    assert np.array_equal(s, np.r_[0:1500, 1501:2501]) and f.lag_s == 0.0
+    ref = fresh(base)
+    w_ref = np.r_[ref.run(x).w_dot_m_s, ref.run(x[:1000]).w_dot_m_s]
+    assert np.abs(cat(b, 'w_dot_mps') - w_ref).max() < 1e-9 * np.abs(w_ref).max()
+    assert np.allclose(times(b)[1500:], np.arange(1000) * dt, atol=1e-12)
+
+
+def test_settling_time_is_three_time_constants_of_the_slowest_aeroelastic_pole(base):
+    """settle_s = 3 / min sigma over the plant's poles; reference: the continuous-time eigen
+    analysis at 20 m/s (docs/twin.md flutter table: 8.35 Hz zeta 0.223, 27.45 Hz zeta 0.069, so
+    sigma = zeta omega 11.7 and 11.9 1/s) bounds it: settle_s >= 3 / 11.7 s; and a free response
+    from a disturbance (zero gust) has decayed by exp(-3) (w.r.t. its slowest part) by then."""
+    ts = Follower(fresh(base)).settle_s
+    assert 3.0 / 11.9 <= ts < 1.0
+    p = fresh(base)
+    p.disturb_w_over_h(1.0, mode=0)
+    w = np.abs(p.run(np.zeros(int(3 * ts / base.dt))).w_over_h)
+    n = int(ts / base.dt)
+    assert w[n:].max() < np.exp(-3.0) * w[:n // 10].max() * 1.5

@@ -6,7 +6,9 @@ tunnel ingest), steps the plant at the measured gust and airspeed, and publishes
 on the source (a tunnel does not wait), no gust-generator service calls, no /clock.
 The callback only queues the chunk; a worker thread steps the plant, so the backlog (and the lag
 behind the newest measured sample) is visible to the follower, which drops it above max_lag_s.
-Status on /plant/status: RUNNING; WARNING for STICKY_S after a gap or a resync and while the lag
+The gust probe's station (GustChunk.reference_station_x_m) goes to the follower, which shifts the
+samples' times by the convection delay to the plant's reference station.
+Status on /plant/status: RUNNING; WARNING for STICKY_S after a gap, a resync or a source restart and while the lag
 exceeds half of max_lag_s (the reason says how much, in seconds and samples); IDLE 'stream ended'
 once the source ended (a chunk with end_of_stream, or the ingest / replay reporting IDLE after it
 ran, with every chunk up to its end taken) and every /model/wing_state reader has it all.
@@ -86,7 +88,7 @@ class FollowMode:
     def on_gust(self, msg):
         self.inbox.append(MeasuredGust(msg.sequence, msg.first_sample_index, msg.sample_rate_hz,
                                        np.asarray(msg.angle_rad, dtype=np.float64), msg.airspeed_mps,
-                                       seconds(msg.header.stamp)))
+                                       seconds(msg.header.stamp), float(msg.reference_station_x_m)))
         if msg.end_of_stream:
             self.end_of_stream = True
         self.wake.set()
@@ -170,7 +172,7 @@ class FollowMode:
                                                       b.t0_s, b.q, b.q_dot, b.w_m, b.w_dot_mps, b.gust_angle_rad))
             self.sequence += 1
         for e in self.follower.events:
-            if e.kind in ('gap', 'resync', 'refused'):
+            if e.kind in ('gap', 'resync', 'refused', 'restart'):
                 self.warn_until, self.warn_reason = time.monotonic() + STICKY_S, e.reason
                 self.node.get_logger().warning(e.reason)
             else:
@@ -196,7 +198,8 @@ class FollowMode:
         span = (f.t_state_s - self.t_first_s) if f.t_state_s is not None and self.t_first_s is not None else 0.0
         speed = f'{span / self.compute_s:.0f}' if self.compute_s > 0 else '-'
         return (f'{f.gaps} gaps ({f.gap_samples} samples), {f.resyncs} resyncs ({f.dropped_samples} samples '
-                f'dropped), {f.airspeed_switches} airspeed switches; {span:.2f} s of stream in {self.compute_s:.3f} s '
+                f'dropped), {f.duplicates} duplicate chunks, {f.restarts} restarts, {f.airspeed_switches} airspeed '
+                f'switches; {span:.2f} s of stream in {self.compute_s:.3f} s '
                 f'of follower compute ({speed} x real time) + {self.publish_s:.3f} s publishing')
 
     def _progress(self):

@@ -17,10 +17,24 @@ the plant follows them. Follower:
 - airspeed: the plant switches U only when the measured airspeed (of the chunk) differs from the
   plant's by more than airspeed_tol_mps (Plant.set_airspeed rebuilds the U-dependent matrices:
   0.05 - 0.3 ms for the ROM, measured), at the first step at or after that chunk's first sample;
+- gust probe station: the plant's gust angle is given at REFERENCE_STATION_X_M (the apex, x = 0:
+  aero/gusts.py w_g(x, t) = U g(t - x/U); the gust generator publishes reference_station_x_m 0).
+  A probe at x_p measures g(t - (x_p - x_ref)/U), so its sample taken at stream time t is the
+  plant's gust at t - (x_p - x_ref)/U (a probe upstream, x_p < 0, is early): the follower shifts
+  every measured sample's time by that convection delay at the airspeed the plant follows;
 - gaps: a jump in first_sample_index or a NaN run in the gust is a gap. The follower steps up to
-  the last sample before it (the spline ends there, never across), keeps its state, and resumes at
-  the first grid time after the gap with a jump of at least one step in the step index (so
-  downstream sees the gap); it never interpolates over a gap and never stalls. Counted in .gaps;
+  the last sample before it (the spline ends there, never across), then steps the plant through
+  the gap's grid times with zero gust (the gust angle's mean: the best estimate of an unknown
+  zero-mean gust; those steps are not published), and resumes at the first grid time after the
+  gap with a jump of at least one step in the step index (so downstream sees the gap); it never
+  interpolates over a gap and never stalls. Counted in .gaps. The model's state after a gap
+  differs from the tunnel's by the response to the gust it missed, which dies out with the
+  plant's slowest aeroelastic pole: .settle_s = 3 / min(-ln|lambda| / dt) over the eigenvalues
+  of the current linear step (plant.linear.linear_system), named in the gap event;
+- duplicates and restarts: a chunk wholly at or below the next expected sample index is a
+  duplicate (counted in .duplicates, dropped); one whose first index is below both the kept
+  history and the first index of the last RECENT_CHUNKS chunks is a restart of the source (DAQ / ingest): event 'restart', the grid re-anchors
+  at its first sample (the step index jumps by one) and the follower goes on (.restarts);
 - lag: .lag_s is how far (stream seconds) the plant's state is behind the newest sample offered;
   above max_lag_s process() drops the backlog but the newest chunk and resumes there (a gap,
   counted in .resyncs, said in the event).
@@ -42,6 +56,13 @@ from scipy.interpolate import CubicSpline
 MARGIN = 20
 #: Airspeed tolerance of the switch [m/s]: 0.5 % of 20 m/s, 1 % in dynamic pressure.
 AIRSPEED_TOL_MPS = 0.1
+#: Station at which the plant's gust angle is given [m] (aero/gusts.py: g at the apex, x = 0).
+REFERENCE_STATION_X_M = 0.0
+#: A chunk starting below the kept history and below the last RECENT_CHUNKS chunks' starts is a
+#: restart of the source; above, a duplicate.
+RECENT_CHUNKS = 8
+#: Decay of a model transient counted as settled: 3 time constants (5 %).
+SETTLE_TIME_CONSTANTS = 3.0
 
 
 @dataclass
@@ -53,6 +74,7 @@ class MeasuredGust:
     angle_rad: np.ndarray
     airspeed_mps: float
     t0_s: float            # stream time of the first sample
+    station_x_m: float = REFERENCE_STATION_X_M   # where the angle was measured (reference_station_x_m)
 
     @property
     def end_index(self) -> int:
@@ -86,7 +108,8 @@ class Block:
 
 @dataclass
 class Event:
-    """Something downstream should hear of: kind 'gap', 'resync', 'airspeed', 'refused', 'diverged'."""
+    """Something downstream should hear of: kind 'gap', 'resync', 'restart', 'airspeed', 'refused',
+    'diverged'."""
     kind: str
     reason: str
     t_s: float = math.nan
@@ -100,6 +123,7 @@ class _Segment:
     t0: float               # its stream time
     fs: float
     k_end: int              # one past the last sample held
+    shift: float = 0.0      # convection delay subtracted from the measured times [s]
     idx: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     val: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
@@ -130,6 +154,11 @@ class Follower:
         self.resyncs = 0            # backlogs dropped for lag
         self.dropped_samples = 0
         self.airspeed_switches = 0
+        self.duplicates = 0         # chunks already seen, dropped
+        self.duplicate_samples = 0
+        self.restarts = 0           # backward jumps beyond the kept history: the source restarted
+        self.zero_gust_steps = 0    # steps taken through gaps with zero gust
+        self._settle = None         # (U, settle_s) of the last computation
         self.diverged = ''
         self.next_step = 0          # step index of the next step
         self.t_state_s: Optional[float] = None   # stream time of the plant's state (= next step's gust time)
@@ -140,6 +169,8 @@ class Follower:
         self._pending_u = collections.deque()    # (stream time, U) switches not yet reached
         self._u_target = float(plant.U)          # the airspeed the plant has or will switch to
         self._gust_sequence = 0
+        self._shift_now = 0.0
+        self._recent_k0 = collections.deque(maxlen=RECENT_CHUNKS)   # first indices of the last chunks taken
 
     # --- input --------------------------------------------------------------------------------
     def offer(self, chunk: MeasuredGust) -> None:
@@ -190,6 +221,36 @@ class Follower:
                                            f'resynchronised at t = {newest.t0_s:.4f} s (gust sample '
                                            f'{newest.first_sample_index})', newest.t0_s, n))
 
+    @property
+    def settle_s(self) -> float:
+        """3 time constants of the current plant's slowest aeroelastic pole [s] (module doc)."""
+        U = float(self.plant.U)
+        if self._settle is None or self._settle[0] != U:
+            from .plant.linear import linear_system
+            lam = linear_system(self.plant).eigenvalues()
+            sigma = -np.log(np.abs(lam)) / self.plant.dt
+            self._settle = (U, SETTLE_TIME_CONSTANTS / sigma.min() if sigma.min() > 0 else math.inf)
+        return self._settle[1]
+
+    def convection_delay_s(self, station_x_m: float) -> float:
+        """(x_probe - x_ref) / U at the airspeed the plant follows [s]."""
+        return (float(station_x_m) - REFERENCE_STATION_X_M) / self._u_target
+
+    def _restart(self, c: MeasuredGust) -> List[Block]:
+        out = self._close_segment() if self._seg is not None else []
+        old = self._next_k
+        self.restarts += 1
+        self.next_step += 1                 # downstream sees a jump
+        self._anchor, self.t_state_s, self._next_k = None, None, None
+        self._pending_u.clear()
+        self._recent_k0.clear()
+        newest = [b.t_end_s for b in self.backlog] + [c.t_end_s]
+        self.t_newest_s = max(newest)
+        self.events.append(Event('restart', f'gust chunk {c.sequence}: first sample {c.first_sample_index} after '
+                                            f'samples up to {old - 1}: the source restarted; the model re-anchors '
+                                            f'at t = {c.t0_s:.4f} s (step {self.next_step}), state kept', c.t0_s))
+        return out
+
     def _take(self, c: MeasuredGust) -> List[Block]:
         out: List[Block] = []
         x = np.asarray(c.angle_rad, dtype=float)
@@ -197,8 +258,16 @@ class Follower:
         if not (fs > 0 and math.isfinite(fs)):
             self.events.append(Event('refused', f'gust chunk {c.sequence}: sample rate {fs} Hz: refused'))
             return out
-        if self._next_k is not None and k0 + x.size <= self._next_k:
-            return out                                    # already seen (a duplicate): dropped
+        if not math.isfinite(float(c.station_x_m)):
+            self.events.append(Event('refused', f'gust chunk {c.sequence}: probe station {c.station_x_m} m: refused'))
+            return out
+        back = min([self._next_k - self.history] + list(self._recent_k0)) if self._next_k is not None else 0
+        if self._next_k is not None and k0 < back:
+            out += self._restart(c)
+        elif self._next_k is not None and k0 + x.size <= self._next_k:
+            self.duplicates += 1                          # already seen: counted, dropped
+            self.duplicate_samples += x.size
+            return out
         if self._next_k is not None and k0 < self._next_k:  # overlaps what we had: keep the new part
             skip = self._next_k - k0
             x, k0 = x[skip:], self._next_k
@@ -209,10 +278,18 @@ class Follower:
                                 if missing > 0 else f'sample rate changed to {fs:g} Hz')
         elif self._seg is None and self._next_k is not None and k0 > self._next_k:   # after a NaN tail
             self.gap_samples += k0 - self._next_k
+        self._recent_k0.append(int(c.first_sample_index))
         self._next_k = k0 + x.size
         self._gust_sequence = int(c.sequence)
-        t0 = c.t0_s + (k0 - c.first_sample_index) / fs
-        self._airspeed(c, t0)
+        switched = self._airspeed(c, c.t0_s)
+        shift = self.convection_delay_s(c.station_x_m)
+        t0 = c.t0_s - shift + (k0 - c.first_sample_index) / fs
+        if switched:     # the switch is at the chunk's first sample, on the plant's time base
+            self._pending_u[-1] = (t0, self._pending_u[-1][1])
+        if self._seg is not None and shift != self._seg.shift:   # U or probe changed: same samples, new times
+            self._seg.t0 -= shift - self._seg.shift
+            self._seg.shift = shift
+        self._shift_now = shift
         good = np.isfinite(x)
         pos = 0
         while pos < x.size:
@@ -242,17 +319,19 @@ class Follower:
                                                     f'(0, {self.max_airspeed_mps:g}]: the plant keeps '
                                                     f'U = {self._u_target:g} m/s', t0))
                 self._said_bad_u = True
-            return
+            return False
         self._said_bad_u = False
         if abs(U - self._u_target) > self.airspeed_tol_mps:
             self._pending_u.append((t0, U))
             self._u_target = U
+            return True
+        return False
 
     # --- the spline and the steps -------------------------------------------------------------
     def _extend(self, k0, t0, fs, x) -> List[Block]:
         s = self._seg
         if s is None:
-            s = self._seg = _Segment(k0, t0, fs, k0)
+            s = self._seg = _Segment(k0, t0, fs, k0, shift=self._shift_now)
             if self.t_state_s is None:           # the very first sample: the grid starts here
                 self._anchor = (self.next_step, t0)
                 self.t_state_s = t0
@@ -355,14 +434,22 @@ class Follower:
     def _gap_at(self, t_gap, samples, fs, what) -> List[Block]:
         out = self._close_segment()
         self._count_gap(samples)
-        self.events.append(Event('gap', f'{what} ({samples / fs:.4f} s at t = {t_gap:.4f} s): the model resumes '
-                                        f'after it, state kept', t_gap, samples))
+        self.events.append(Event('gap', f'{what} ({samples / fs:.4f} s at t = {t_gap:.4f} s): the model steps '
+                                        f'through it with zero gust and settles within {self.settle_s:.3f} s '
+                                        f'after it', t_gap, samples))
         return out
 
     def _resume(self, t_resume):
-        """After a gap: the first grid time at or after t_resume, at least one step on."""
+        """After a gap: the first grid time at or after t_resume, at least one step on; the plant
+        steps through the grid times in between with zero gust (not published)."""
         m0, ta = self._anchor
         dt = self.plant.dt
         m = max(self.next_step + 1, m0 + math.ceil((t_resume - ta) / dt - 1e-9))
+        n = m - self.next_step
+        r = self.plant.run(np.zeros(n), record_modes=False)
+        self.zero_gust_steps += n
+        if r.diverged:
+            self.diverged = f'{r.reason} in a gap at t = {self.t_state_s:.4f} s'
+            self.events.append(Event('diverged', self.diverged, self.t_state_s))
         self.next_step = m
         self.t_state_s = ta + (m - m0) * dt
