@@ -61,9 +61,9 @@ def test_extrapolate_recovers_the_zero_of_a_known_quadratic():
     U = np.array([20.0, 24.0, 28.0, 31.0, 34.0])
     q, qf = 0.5 * rho * U ** 2, 0.5 * rho * Uf ** 2
     F = 1e8 * (qf - q) * (1.0 + 2e-4 * q)
-    u, lo, hi = fm.extrapolate(U, F, 0.01 * np.abs(F), rho)
+    u, lo, hi, _ = fm.extrapolate(U, F, 0.01 * np.abs(F), rho)
     assert abs(u - Uf) < 1e-6 * Uf and lo < Uf < hi and hi - lo < 0.1 * Uf
-    u2, _, _ = fm.extrapolate(U[:2], F[:2], 0.01 * np.abs(F[:2]), rho)   # a line through two points
+    u2, _, _, _ = fm.extrapolate(U[:2], F[:2], 0.01 * np.abs(F[:2]), rho)   # a line through two points
     assert np.isfinite(u2)
     assert np.isnan(fm.extrapolate(U[:1], F[:1], F[:1], rho)[0])
 
@@ -160,3 +160,105 @@ def test_plant_predicted_flutter_speed(plant_run):
     assert last.predicted_flutter_speed_low_mps <= last.predicted_flutter_speed_mps <= \
         last.predicted_flutter_speed_high_mps
     assert last.margin_normalised < 1.0
+
+
+# --- (d) review fixes: noisy airspeed, run parameters, interval, tracking, data loss ------------
+
+def test_noisy_airspeed_is_one_airspeed_until_a_sustained_step():
+    """400 chunks of 0.1 s at 20 +- 0.02 m/s (the pitot's block mean) are one airspeed whose value is
+    their mean (numpy); a one-chunk excursion of 1 m/s is not a step; a real step to 24 m/s is one,
+    starting at the step's first chunk. The report's count (count_airspeeds) says the same."""
+    rng = np.random.default_rng(3)
+    U = np.r_[20 + 0.02 * rng.standard_normal(400), 24 + 0.02 * rng.standard_normal(100)]
+    U[200] = 21.0
+    t = 0.1 * np.arange(U.size)
+    seg = fm.AirspeedSegmenter(fm.AIRSPEED_STEP_MPS, settle_s=2.0)
+    for ti, ui in zip(t, U):
+        seg.add(ti, ui, ti + 0.1)
+    assert [round(s.t_start, 6) for s in seg.segments] == [0.0, 40.0]
+    late = t[:400] >= 2.0
+    assert seg.segments[0].airspeed == pytest.approx(np.mean(U[:400][late]), abs=1e-12)
+    assert seg.segments[1].airspeed == pytest.approx(np.mean(U[420:]), abs=1e-12)
+    assert fm.count_airspeeds(list(zip(t, U, t + 0.1))) == 2
+    assert fm.count_airspeeds(list(zip(t[:400], U[:400], t[:400] + 0.1))) == 1
+
+
+def test_report_reads_the_run_parameters_from_the_bags_custom_data(tmp_path):
+    """A bag written by BagWriter with the launcher's `parameters.flutter_monitor` custom data (a
+    YAML flow mapping) gives the recomputation the recorded window and nperseg; a malformed entry
+    gives the defaults and one warning."""
+    import yaml
+    from deltawing_bringup.bag.contents import load
+    from deltawing_bringup.bag.writer import BagWriter
+    from deltawing_bringup.twin.flutter_report import _run_parameters
+    text = yaml.safe_dump({'window_s': 30.0, 'nperseg': 1024, 'update_period_s': 2.0}, default_flow_style=True).strip()
+    for name, value in (('good', text), ('bad', '{window_s: [1, 2')):
+        with BagWriter(str(tmp_path / name), custom_data={'parameters.flutter_monitor': value}) as w:
+            w.add_topic('/x', 'std_msgs/msg/Empty')
+            w.write('/x', b'\x00\x01\x00\x00', 1)
+        params, warnings = _run_parameters(load(str(tmp_path / name), require_messages=False))
+        if name == 'good':
+            assert params == {'window_s': 30.0, 'nperseg': 1024} and warnings == []
+            mon = fm.FlutterMonitor(**params)
+            assert (mon.window_s, mon.nperseg) == (30.0, 1024)
+        else:
+            assert params == {} and len(warnings) == 1 and 'not YAML' in warnings[0]
+
+
+def test_interval_upper_bound_inf_and_already_past_flutter():
+    """A margin flat in q (no zero ahead in most Monte Carlo draws) gives high = inf with the
+    fraction in the reason; _zero_beyond returns the earliest root beyond q_last of a quadratic with
+    two there (numpy.roots of the known factors); F < 0 at the last speed: 'already past flutter'."""
+    rho = 1.225
+    U = np.array([20.0, 24.0, 28.0, 31.0, 34.0])
+    F = np.full(U.size, 1e8) * (1 - 1e-3 * np.arange(U.size))
+    u, lo, hi, why = fm.extrapolate(U, F, 0.05 * F, rho)
+    assert hi == float('inf') and '% of the Monte Carlo draws have no zero ahead' in why
+    q = np.array([100.0, 200.0, 300.0])
+    F2 = (q - 400.0) * (q - 500.0)                         # roots 400 and 500, both beyond 300
+    assert fm._zero_beyond(q, F2, np.ones(3), 300.0) == pytest.approx(400.0)
+    assert np.isnan(fm._zero_beyond(q, -F2, np.ones(3), 300.0))  # negative at q_last: not a later root
+    u, lo, hi, why = fm.extrapolate(U, np.r_[F[:-1], -1e6], 0.01 * F, rho)
+    assert np.isnan(u) and why.startswith('already past flutter')
+
+
+def _mode(f, w=1.0):
+    return {'frequency_hz': f, 'damping_ratio': 0.1, 'weight': w}
+
+
+def test_pick_pair_refuses_a_lost_mode():
+    """Mode 1 lost at 34 m/s (modes 2 and 3 of the eigen-analysis left, 22.66 and 33.31 Hz): no
+    pair from the previous 10.73 / 24.34 Hz, with the reason; the real pair (12.06 / 22.66 Hz,
+    within the 12.5 % step) is taken."""
+    pair, why = fm.pick_pair([_mode(22.66), _mode(33.31)], previous=[10.73, 24.34])
+    assert pair is None and 'lost' in why
+    pair, why = fm.pick_pair([_mode(12.06), _mode(22.66), _mode(33.31)], previous=[10.73, 24.34])
+    assert [m['frequency_hz'] for m in pair] == [12.06, 22.66] and why == ''
+
+
+def test_bad_records_are_refused_and_nan_samples_only_drop_their_segments():
+    """Malformed records and chunks return a reason (no exception); a record with one NaN is kept
+    and only the Welch segments over it are dropped (count against residuals.segment_starts' grid
+    by hand: 2048-sample segments, step 1024, over 10 x 1024 samples, NaN at 5000: starts 3072 and
+    4096 hit it, 7 of 9 remain); records of a second scan point are counted as not used."""
+    mon = fm.FlutterMonitor(window_s=100.0, settle_s=0.0)
+    v = np.ones(1024)
+    assert mon.add_record(0.0, 0, 256.0, v, v[:10])
+    assert mon.add_record(0.0, 0, 0.0, v, v)
+    assert mon.add_record(0.0, 0, float('nan'), v, v)
+    assert mon.add_record(0.0, 0, float('inf'), v, v)
+    assert mon.add_record(0.0, 0, 256.0, v, np.full(1024, np.nan))
+    assert mon.add_gust_chunk(0.0, 20.0, 256, 0.0)
+    assert mon.records == [] and mon.segments == []
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(10240)
+    x[5000] = np.nan
+    assert mon.add_gust_chunk(0.0, 20.0, 10240, 256.0) == ''
+    for k in range(10):
+        assert mon.add_record(k * 4.0, k * 1024, 256.0, x[k * 1024:(k + 1) * 1024], x[k * 1024:(k + 1) * 1024], 'p1') == ''
+        if k < 3:
+            mon.add_record(k * 4.0, 50000 + k * 1024, 256.0, x[:1024], x[:1024], 'p2')
+    runs, n_rec, _ = mon._runs(mon.segments[0], 40.0)
+    assert n_rec == 10 and mon.unused_records == 3 and len(runs) == 1
+    _, sxy, _, _ = fm.segment_spectra(runs, 2048)
+    assert sxy.shape[0] == 7

@@ -8,7 +8,10 @@ and publishes a FlutterMargin on /flutter_margin every update_period_s of stream
 records), and once more at the end of the gust stream. Updates that fall due while the node is
 busy are coalesced into one at the newest record (a live monitor shows the present, not a
 backlog). Status (/flutter_margin/status): IDLE until records come and after QUIET_S without any;
-RUNNING with the latest estimate in the reason (or why there is none yet). It never reports
+RUNNING with the latest estimate in the reason (or why there is none yet), with the count of
+records and gust chunks refused (malformed: one log line each, never a crash). Its progress
+(sim_time_s) runs ahead of the last published estimate only while no estimate is due, so an
+end-of-stream stop waits for the final /flutter_margin. It never reports
 FAULT for what it measures (a consumer must not end a run); its sim_time_s is the end of the
 newest record it has taken. Parameters: deltawing_contract/parameters.py NODES['flutter_monitor'].
 """
@@ -55,7 +58,8 @@ class FlutterMonitorNode(Node):
         band = list(p['band_hz'])
         if len(band) != 2 or not band[0] < band[1]:
             raise ValueError(f'flutter_monitor: band_hz must be [low, high] with low < high, got {band}')
-        self.monitor = FlutterMonitor(p['window_s'], p['settle_s'], band, p['air_density_kg_m3'], p['nperseg'])
+        self.monitor = FlutterMonitor(p['window_s'], p['settle_s'], band, p['air_density_kg_m3'], p['nperseg'],
+                                      airspeed_step_mps=p['airspeed_step_mps'], scan_point_id=p['scan_point_id'])
         self.period_s = p['update_period_s']
         self.create_subscription(VibrometerRecord, topics.VIBROMETER_RECORDS.name, self._on_record,
                                  qos.subscription(topics.VIBROMETER_RECORDS))
@@ -67,30 +71,50 @@ class FlutterMonitorNode(Node):
         self.t_stream_end = None     # stream time the gust stream ended at
         self.t_wall = None
         self.n_records = 0
-        self.status = StatusReporter(self, lambda: (self.t_data, self.monitor.sequence),
+        self.refused = {'records': 0, 'gust chunks': 0}
+        self.t_published = 0.0       # t_data of the last published estimate
+        self.status = StatusReporter(self, self._progress,
                                      reason=f'waiting for records on {topics.VIBROMETER_RECORDS.name}')
         self.create_timer(STEP_S, self.step)
         from sdypy import EMA  # noqa: F401  (loaded now: its first import takes seconds, not with the first window)
         self.get_logger().info(f'flutter margin: window {p["window_s"]:g} s, settle {p["settle_s"]:g} s, band '
                                f'{band[0]:g}-{band[1]:g} Hz, nperseg {p["nperseg"]}, every {self.period_s:g} s')
 
+    def _progress(self):
+        """(sim_time_s, sequence): the newest data only when no estimate of it is pending."""
+        return (self.t_published if self.due else self.t_data), self.monitor.sequence
+
+    def _refuse(self, what, why):
+        self.refused[what] += 1
+        self.get_logger().warning(f'{what[:-1]} refused ({self.refused[what]} so far): {why}')
+
     def _on_gust(self, msg):
         if len(msg.angle_rad) or msg.end_of_stream:
             n = len(self.monitor.segments)
             t0 = seconds(msg.header.stamp)
-            self.monitor.add_airspeed(t0, msg.airspeed_mps, t0 + len(msg.angle_rad) / msg.sample_rate_hz)
+            why = self.monitor.add_gust_chunk(t0, msg.airspeed_mps, len(msg.angle_rad), msg.sample_rate_hz)
+            if why:
+                self._refuse('gust chunks', why)
+                if msg.end_of_stream:
+                    self.t_stream_end = t0
+                    self._check_end()
+                return
             if len(self.monitor.segments) > n:
-                self.get_logger().info(f'airspeed {msg.airspeed_mps:g} m/s from t = {seconds(msg.header.stamp):.3f} s')
-        if msg.end_of_stream:   # the final estimate once the records have caught up with this time
-            self.t_stream_end = seconds(msg.header.stamp) + len(msg.angle_rad) / msg.sample_rate_hz
-            self._check_end()
+                seg = self.monitor.segments[-1]
+                self.get_logger().info(f'airspeed {seg.airspeed:g} m/s from t = {seg.t_start:.3f} s')
+            if msg.end_of_stream:   # the final estimate once the records have caught up with this time
+                self.t_stream_end = t0 + len(msg.angle_rad) / msg.sample_rate_hz
+                self._check_end()
 
     def _on_record(self, msg):
         if msg.status != VibrometerRecord.STATUS_VALID:
             return
         t0 = seconds(msg.header.stamp)
-        self.monitor.add_record(t0, msg.first_sample_index, msg.sample_rate_hz, msg.velocity_mps,
-                                msg.reference_angle_rad)
+        why = self.monitor.add_record(t0, msg.first_sample_index, msg.sample_rate_hz, msg.velocity_mps,
+                                      msg.reference_angle_rad, msg.scan_point_id or str(msg.scan_point_index))
+        if why:
+            self._refuse('records', why)
+            return
         self.n_records += 1
         self.t_wall = time.monotonic()
         self.t_data = max(self.t_data, t0 + len(msg.velocity_mps) / msg.sample_rate_hz)
@@ -115,11 +139,21 @@ class FlutterMonitorNode(Node):
                 self.due = False
                 self.next_update = self.t_data + self.period_s
                 self.pub.publish(margin_message(e))
+                self.t_published = self.t_data
                 # after the stream's end the node is done (IDLE): the launcher need not wait for it
                 self.status.set(State.IDLE if self.ended else State.RUNNING,
-                                ('stream ended; ' if self.ended else '') + self._summary(e))
+                                ('stream ended; ' if self.ended else '') + self._summary(e) + self._refusals())
         elif self.t_wall is not None and time.monotonic() - self.t_wall > QUIET_S:
-            self.status.set(State.IDLE, f'no record for {QUIET_S:g} s; {self.n_records} records taken')
+            self.status.set(State.IDLE, f'no record for {QUIET_S:g} s; {self.n_records} records taken'
+                            + self._refusals())
+
+    def _refusals(self):
+        n = {k: v for k, v in self.refused.items() if v}
+        out = ('; refused: ' + ', '.join(f'{v} {k}' for k, v in n.items())) if n else ''
+        if self.monitor.unused_records:
+            out += (f'; {self.monitor.unused_records} records of other scan points not used (point '
+                    f'{self.monitor.point_used!r})')
+        return out
 
     @staticmethod
     def _summary(e):

@@ -234,6 +234,11 @@ NODES = {
         _time('update_period_s', 2.0, 'how often (stream time) the estimate is redone'),
         Param('nperseg', 'int', 2048, 'Welch segment length of H1 (2048 = 8 s at 256 Hz)', 'samples', min=64,
               max=65536),
+        Param('airspeed_step_mps', 'float', 0.25, 'a new airspeed only on a step beyond this held for settle_s '
+              '(>10x the pitot noise of a /gust block, 0.02 m/s; twin/flutter_margin.py)', 'm/s', min=0.0,
+              min_exclusive=True, max=100.0),
+        Param('scan_point_id', 'str', '', "identify on this scan point's records ('': the point with the most "
+              'records in the window)'),
     ),
     'rerun_bridge': (
         Param('save', 'str', '', 'save the dashboard to this .rrd file'),

@@ -8,31 +8,52 @@ import math
 
 import numpy as np
 
-from .flutter_margin import FlutterMonitor, dynamic_pressure
+from deltawing_contract.stamps import seconds
 
-#: flutter_monitor parameters the recomputation takes from the bag's metadata when recorded.
-_KEYS = ('window_s', 'settle_s', 'band_hz', 'air_density_kg_m3', 'nperseg')
+from .flutter_margin import AIRSPEED_STEP_MPS, FlutterMonitor, count_airspeeds, dynamic_pressure
+
+#: flutter_monitor parameters the recomputation takes from the bag's custom data when recorded.
+_KEYS = ('window_s', 'settle_s', 'band_hz', 'air_density_kg_m3', 'nperseg', 'airspeed_step_mps', 'scan_point_id')
+_CUSTOM_KEY = 'parameters.flutter_monitor'   # the launcher's recorder: a YAML flow mapping
 
 
 def _finite(x):
     return float(x) if x is not None and math.isfinite(float(x)) else None
 
 
-def _run_parameters(contents) -> dict:
+def _speed(x):
+    """JSON-safe speed: inf and NaN as None (null)."""
+    return _finite(x)
+
+
+def _run_parameters(contents) -> tuple:
+    """(the run's flutter_monitor parameters the recomputation uses, warnings): from the bag's
+    custom data `parameters.flutter_monitor`; a malformed entry gives the defaults and a warning."""
+    import yaml
+    from deltawing_contract.parameters import ParameterError, check
+    text = (contents.custom_data or {}).get(_CUSTOM_KEY)
+    if not text:
+        return {}, []
     try:
-        import yaml
-        meta = getattr(contents, 'metadata', None) or {}
-        text = meta.get('parameters.flutter_monitor') if isinstance(meta, dict) else None
-        p = yaml.safe_load(text) if text else {}
-        return {k: v for k, v in (p or {}).items() if k in _KEYS}
-    except Exception:
-        return {}
+        p = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        return {}, [f'custom data {_CUSTOM_KEY} is not YAML ({type(exc).__name__}); monitor defaults used']
+    if p is None:
+        return {}, []
+    if not isinstance(p, dict):
+        return {}, [f'custom data {_CUSTOM_KEY} is not a mapping: {text[:80]!r}; monitor defaults used']
+    try:
+        checked = check('flutter_monitor', p)
+    except ParameterError as exc:
+        return {}, [f'custom data {_CUSTOM_KEY}: {exc}; monitor defaults used']
+    return {k: checked[k] for k in _KEYS if k in p}, []
 
 
 def _recompute(contents, params):
     """A FlutterMonitor fed with the bag's records and gust in stream-time order; its last estimate."""
     from deltawing_contract.stamps import seconds
     mon = FlutterMonitor(**params)
+    refused = 0
     events = []
     for _, m in contents.decoded('/gust'):
         t0 = seconds(m.header.stamp)
@@ -45,10 +66,14 @@ def _recompute(contents, params):
     for t0, kind, m in events:
         if kind == 0:
             if len(m.angle_rad):
-                mon.add_airspeed(t0, m.airspeed_mps, t0 + len(m.angle_rad) / m.sample_rate_hz)
+                refused += bool(mon.add_gust_chunk(t0, m.airspeed_mps, len(m.angle_rad), m.sample_rate_hz))
         else:
-            mon.add_record(t0, m.first_sample_index, m.sample_rate_hz, m.velocity_mps, m.reference_angle_rad)
-            t_last = t0 + len(m.velocity_mps) / m.sample_rate_hz
+            if mon.add_record(t0, m.first_sample_index, m.sample_rate_hz, m.velocity_mps, m.reference_angle_rad,
+                              m.scan_point_id or str(m.scan_point_index)):
+                refused += 1
+            else:
+                t_last = t0 + len(m.velocity_mps) / m.sample_rate_hz
+    mon.refused = refused
     if t_last is None or not mon.segments:
         return mon, None
     mon.t_known = max(mon.t_known, t_last)
@@ -75,16 +100,24 @@ def flutter_margin_summary(bag_path) -> dict | None:
     contents = load(bag_path, topics=['/vibrometer/records', '/gust', '/flutter_margin'], require_messages=False)
     if not contents.decoded('/vibrometer/records') or not contents.decoded('/gust'):
         return None
-    speeds = {round(float(m.airspeed_mps), 1) for _, m in contents.decoded('/gust')}
-    if not contents.decoded('/flutter_margin') and len(speeds) < 2:
+    params, warnings = _run_parameters(contents)
+    chunks = [(seconds(m.header.stamp), float(m.airspeed_mps), seconds(m.header.stamp) + len(m.angle_rad) / m.sample_rate_hz)
+              for _, m in contents.decoded('/gust')
+              if len(m.angle_rad) and math.isfinite(m.sample_rate_hz) and m.sample_rate_hz > 0]
+    n_speeds = count_airspeeds(chunks, params.get('airspeed_step_mps', AIRSPEED_STEP_MPS), params.get('settle_s', 2.0))
+    if not contents.decoded('/flutter_margin') and n_speeds < 2:
         return None   # one airspeed and no monitor: nothing to extrapolate (and a report stays quick)
-    params = _run_parameters(contents)
     mon, last = _recompute(contents, params)
     if last is None:
         return None
-    return {'predicted_flutter_speed_mps': _finite(last.predicted_flutter_speed_mps),
-            'interval_mps': [_finite(last.predicted_flutter_speed_low_mps), _finite(last.predicted_flutter_speed_high_mps)],
-            'speeds_used_mps': [float(v) for v in last.speeds_used_mps],
+    if mon.refused:
+        warnings.append(f'{mon.refused} malformed records or gust chunks refused by the recomputation')
+    return {'predicted_flutter_speed_mps': _speed(last.predicted_flutter_speed_mps),
+            'interval_mps': [_speed(last.predicted_flutter_speed_low_mps), _speed(last.predicted_flutter_speed_high_mps)],
+            'interval_note': 'null: inf (no zero ahead) or none' if not all(
+                map(math.isfinite, (last.predicted_flutter_speed_low_mps, last.predicted_flutter_speed_high_mps))) else '',
+            'reason': last.reason,
+            'speeds_used_mps': [float(v) for v in last.speeds_used_mps], 'parameters': params, 'warnings': warnings,
             'per_speed': mon.per_speed(), 'air_density_kg_m3': mon.rho, 'live_last': _live(contents)}
 
 
