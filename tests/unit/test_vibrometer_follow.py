@@ -134,3 +134,49 @@ def test_records_the_model_cannot_cover_go_out_invalidated():
     assert off[0].status == STATUS_INVALIDATED and 'not on the plant' in off[0].status_reason
     inside = part.add(MeasuredRecord(1, points_from_xy([(0.9 * C, 0.1 * C)])[0], 256.0, 5, 5))
     assert inside[0].status == STATUS_VALID                   # the control: a point on that mesh
+
+
+def test_after_a_model_gap_the_structure_settles_then_records_agree():
+    """Rule model_settle_s = max(SETTLE_S, 3 / min(zeta 2 pi f)) (reference: by hand, 3 / (0.04 2 pi
+    7.4 Hz) = 1.613 s). Steps 3000..3099 never fed (3.81 s, in the record from 2.34 s): with that
+    settling the record after it (from 4.69 s < 3.94 + 1.61 s) is invalidated too, with the reason;
+    the instrument (filter settling 0.5 s only) keeps it; the record after is the instrument's."""
+    from vibrometer.follow import model_settle_s
+    ts = model_settle_s([7.4, 29.0, 61.0], [0.04, 0.04, 0.04])
+    assert ts == pytest.approx(3.0 / (0.04 * 2 * np.pi * 7.4))
+    assert model_settle_s([7.4], [0.5]) == pytest.approx(0.5)          # never below the filter's
+    point = points_from_xy([(0.95 * C, 0.9 * C)])
+    skip = (3000, 3100)
+    ref = feed_vibrometer(point, skip)
+    q_dot, gust = wing_state()
+    pred = RecordPredictor(SETTINGS, X, Y, TRI, SHAPES, settle_s=ts)
+    for r in ref:
+        pred.add(measured(r))
+    out = []
+    for k, n in chunks(np.random.default_rng(9), skip):
+        out += pred.feed_state(k, (k + 1) * DT, DT, q_dot[k:k + n], gust[k:k + n])
+    out += pred.end()
+    assert [r.status for r in ref] == [STATUS_INVALIDATED, STATUS_VALID, STATUS_VALID]
+    assert [p.status for p in out] == [STATUS_INVALIDATED, STATUS_INVALIDATED, STATUS_VALID]
+    assert '1.613 s of settling' in out[1].status_reason
+    assert np.abs(out[2].velocity_mps - ref[2].velocity_mps).max() < 1e-12 * np.abs(ref[2].velocity_mps).max()
+
+
+def test_malformed_input_is_refused_and_changes_nothing():
+    """A wing-state chunk whose q_dot is not n_modes wide, a record at 0 or NaN Hz: ValueError,
+    and the predictor goes on as if they never came (control: the same stream without them)."""
+    q_dot, gust = wing_state()
+    pred = RecordPredictor(SETTINGS, X, Y, TRI, SHAPES)
+    pt = points_from_xy([(0.95 * C, 0.9 * C)])[0]
+    with pytest.raises(ValueError):
+        pred.feed_state(0, DT, DT, q_dot[:10].ravel()[:-1], gust[:10])
+    for fs in (0.0, float('nan')):
+        with pytest.raises(ValueError):
+            pred.add(MeasuredRecord(0, pt, fs, 0, 600))
+    assert pred.pending == 0 and pred.covered_until == 0
+    pred.add(MeasuredRecord(0, pt, 256.0, 600, 600))
+    out = pred.feed_state(0, DT, DT, q_dot[:4000], gust[:4000])
+    ctl = RecordPredictor(SETTINGS, X, Y, TRI, SHAPES)
+    ctl.add(MeasuredRecord(0, pt, 256.0, 600, 600))
+    exp = ctl.feed_state(0, DT, DT, q_dot[:4000], gust[:4000])
+    assert len(out) == len(exp) == 1 and np.array_equal(out[0].velocity_mps, exp[0].velocity_mps)

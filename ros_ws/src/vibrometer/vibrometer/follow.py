@@ -13,8 +13,11 @@ sum_k filtered(q_dot_k)(j / fs) W_k(P) d_z, exactly what instrument.Vibrometer c
 without noise or dropouts; its reference channel is the filtered gust the follower used, at the
 same instants. A record goes out as soon as the model's samples reach its last one.
 
-Never silently dropped: a record the model cannot cover (a gap in the model's steps, the filter
-settling after it (instrument.SETTLE_S), samples before the model's first state or beyond its end,
+Never silently dropped: a record the model cannot cover (a gap in the model's steps and the
+settling after it: model_settle_s, the longer of the filter's instrument.SETTLE_S and 3 time
+constants of the slowest mode, 3 / min(zeta_k 2 pi f_k) from ModeShapes' natural frequencies and
+damping ratios, because the follower steps through a gap with zero gust and its state then differs
+from the tunnel's by the response to the gust it missed), samples before the model's first state or beyond its end,
 a point off the mode-shape mesh, another sample rate) goes out with STATUS_INVALIDATED, NaN where
 there is no prediction, and the reason.
 """
@@ -46,12 +49,26 @@ class MeasuredRecord:
         return self.first_sample_index + self.n_samples
 
 
+def model_settle_s(natural_frequencies_hz, damping_ratios) -> float:
+    """After a model gap, samples are no prediction for max(SETTLE_S, 3 / min_k(zeta_k omega_k)) [s]
+    (the documented rule, computed from the ModeShapes the follower publishes). The structural
+    damping is below the aeroelastic one below the flutter speed (the air adds damping), so this is
+    longer than the follower's own settle_s there; near flutter it is not (docs/twin.md)."""
+    f = np.asarray(natural_frequencies_hz, float)
+    z = np.asarray(damping_ratios, float)
+    sigma = z * 2.0 * np.pi * f
+    sigma = sigma[np.isfinite(sigma) & (sigma > 0)]
+    return max(SETTLE_S, 3.0 / sigma.min()) if sigma.size else SETTLE_S
+
+
 class RecordPredictor:
     """feed_state() the model's wing state, add() the measured records; both return the predicted
     records that became complete, in the order the measured ones came. end() flushes the rest."""
 
-    def __init__(self, settings: InstrumentSettings, x_m, y_m, triangles, shapes, keep_s: float = 120.0):
+    def __init__(self, settings: InstrumentSettings, x_m, y_m, triangles, shapes, keep_s: float = 120.0,
+                 settle_s: float = SETTLE_S):
         self.settings = settings
+        self.settle_s = max(float(settle_s), SETTLE_S)
         self.fs = float(settings.sample_rate_hz)
         self.mesh = (np.asarray(x_m, float), np.asarray(y_m, float), np.asarray(triangles), np.asarray(shapes, float))
         self.n_modes = int(self.mesh[3].size // self.mesh[0].size)
@@ -76,7 +93,13 @@ class RecordPredictor:
     # --- the model side ------------------------------------------------------------------------
     def feed_state(self, first_step_index: int, t_first_s: float, dt_s: float, q_dot, gust_angle_rad
                    ) -> List[Record]:
-        q_dot = np.asarray(q_dot, float).reshape(-1, self.n_modes)
+        """ValueError (nothing changed) for a malformed chunk."""
+        q_dot = np.asarray(q_dot, float).ravel()
+        if q_dot.size % self.n_modes:
+            raise ValueError(f'q_dot has {q_dot.size} values, not a multiple of {self.n_modes} modes')
+        if not (math.isfinite(dt_s) and dt_s > 0 and math.isfinite(t_first_s)):
+            raise ValueError(f'dt {dt_s} s, first time {t_first_s} s')
+        q_dot = q_dot.reshape(-1, self.n_modes)
         g = np.asarray(gust_angle_rad, float).reshape(-1)
         if g.size != q_dot.shape[0]:
             raise ValueError(f'gust_angle_rad has {g.size} values for {q_dot.shape[0]} steps')
@@ -94,10 +117,11 @@ class RecordPredictor:
 
     def _gap(self, first_step_index, t_first_s):
         """As instrument.Vibrometer._gap: restart the filter from rest at the new data; the samples
-        it missed and those within SETTLE_S of the restart are no prediction."""
-        reason = f'model gap: steps {self._next_step}..{first_step_index - 1} missing'
+        it missed and those within settle_s of the restart are no prediction."""
+        reason = (f'model gap: steps {self._next_step}..{first_step_index - 1} missing, '
+                  f'{self.settle_s:.3f} s of settling after it')
         resume = max(int(math.ceil(t_first_s * self.fs - 1e-9)), self.sampler.next_sample)
-        self._invalid.append((self.covered_until, resume + int(math.ceil(SETTLE_S * self.fs)), reason))
+        self._invalid.append((self.covered_until, resume + int(math.ceil(self.settle_s * self.fs)), reason))
         self.sampler.reset(resume)
 
     def _store(self, idx, vals):
@@ -123,6 +147,11 @@ class RecordPredictor:
 
     # --- the measured side ---------------------------------------------------------------------
     def add(self, rec: MeasuredRecord) -> List[Record]:
+        """ValueError (nothing changed) for a malformed record."""
+        if not (rec.n_samples >= 0 and rec.first_sample_index >= 0 and math.isfinite(rec.sample_rate_hz)
+                and rec.sample_rate_hz > 0):
+            raise ValueError(f'measured record {rec.sequence}: {rec.n_samples} samples from '
+                             f'{rec.first_sample_index} at {rec.sample_rate_hz} Hz')
         self._pending.append(rec)
         return self._ready()
 

@@ -20,6 +20,7 @@ goes IDLE 'stream ended' once the follower plant (/plant/status) says its stream
 records left are out and acknowledged.
 """
 import math
+import time
 
 import numpy as np
 from delta_wing_msgs.msg import ModeShapes, ScanPointResult, VibrometerRecord, WingStateChunk
@@ -36,7 +37,7 @@ from rclpy.node import Node
 
 from vibrometer import scan as scan_mod
 from vibrometer.config import build_schedule, load_config, settings_from_config
-from vibrometer.follow import MeasuredRecord, RecordPredictor
+from vibrometer.follow import MeasuredRecord, RecordPredictor, model_settle_s
 from vibrometer.instrument import Vibrometer
 from vibrometer.scan import ScanPoint
 from vibrometer.shapes import mode_values_at
@@ -218,6 +219,9 @@ class FollowRecords:
         plant_status = topics.status_topic('delta_wing_sim')
         node.create_subscription(RigStatus, plant_status.name, self.on_plant_status, qos.subscription(plant_status))
         self.sequence = 0
+        self.refused = 0         # malformed messages (one log line each, counted in the status)
+        self.acking = None       # monotonic deadline while waiting for the readers' acknowledgements
+        node.create_timer(0.1, self._poll_acks)
         self.status = node.status = StatusReporter(node, self._progress, reason=f'waiting for {t["modes"].name}')
         self.status.publish()
         self.names = t
@@ -226,7 +230,13 @@ class FollowRecords:
         if self.predictor is not None:
             return
         s = self.node.settings
-        self.predictor = RecordPredictor(s, msg.x_m, msg.y_m, msg.triangles, msg.shapes)
+        try:
+            self.predictor = RecordPredictor(s, msg.x_m, msg.y_m, msg.triangles, msg.shapes,
+                                             settle_s=model_settle_s(msg.natural_frequencies_hz, msg.damping_ratios))
+        except (ValueError, ZeroDivisionError) as exc:
+            self._refuse(f'mode shapes refused: {exc}')
+            return
+        self.node.get_logger().info(f'model vibrometer: {self.predictor.settle_s:.3f} s of settling after a model gap')
         backlog, self.backlog = self.backlog, []
         for kind, m in backlog:
             (self.on_state if kind == 'state' else self.on_measured)(m)
@@ -235,16 +245,18 @@ class FollowRecords:
         if self.predictor is None:
             self.backlog.append(('state', msg))
             return
-        q_dot = np.asarray(msg.q_dot).reshape(-1, msg.n_modes)
         try:
-            done = self.predictor.feed_state(msg.first_step_index, seconds(msg.header.stamp), msg.dt_s, q_dot,
+            if msg.n_modes != self.predictor.n_modes:
+                raise ValueError(f'{msg.n_modes} modes, the mode shapes have {self.predictor.n_modes}')
+            done = self.predictor.feed_state(msg.first_step_index, seconds(msg.header.stamp), msg.dt_s, msg.q_dot,
                                              msg.gust_angle_rad)
         except ValueError as exc:
-            self.status.set(State.FAULT, f'model wing state chunk {msg.sequence} refused: {exc}')
+            self._refuse(f'model wing state chunk {msg.sequence} refused: {exc}')
             return
         self.ended = False
         self._publish(done)
-        self.status.set(State.RUNNING, f'predicting records from {self.names["state"].name}')
+        bad = f'; {self.refused} malformed messages refused' if self.refused else ''
+        self.status.set(State.RUNNING, f'predicting records from {self.names["state"].name}{bad}')
 
     def on_measured(self, msg):
         if self.predictor is None:
@@ -252,17 +264,37 @@ class FollowRecords:
             return
         point = ScanPoint(int(msg.scan_point_index), msg.scan_point_id, float(msg.position.x), float(msg.position.y),
                           (float(msg.direction.x), float(msg.direction.y), float(msg.direction.z)))
-        self._publish(self.predictor.add(MeasuredRecord(int(msg.sequence), point, float(msg.sample_rate_hz),
-                                                        int(msg.first_sample_index), len(msg.velocity_mps))))
+        try:
+            done = self.predictor.add(MeasuredRecord(int(msg.sequence), point, float(msg.sample_rate_hz),
+                                                     int(msg.first_sample_index), len(msg.velocity_mps)))
+        except ValueError as exc:
+            self._refuse(str(exc))
+            return
+        self._publish(done)
+
+    def _refuse(self, what):
+        """A malformed message: one log line, counted in the status; the node goes on."""
+        self.refused += 1
+        self.node.get_logger().warning(what)
+        self.status.set(State.WARNING, f'{self.refused} malformed messages refused; last: {what}')
 
     def on_plant_status(self, msg):
-        if msg.state != State.IDLE or not msg.reason.startswith('stream ended') or self.ended:
+        if msg.state != State.IDLE or not msg.reason.startswith('stream ended') or self.ended or self.acking:
             return
         if self.predictor is not None:
             self._publish(self.predictor.end('the model stream ended'))
-        if not self.pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
+        self.acking = time.monotonic() + ACK_TIMEOUT_S   # _poll_acks: never blocks the executor
+
+    def _poll_acks(self):
+        if self.acking is None:
+            return
+        acked = self.pub.wait_for_all_acked(Duration(seconds=0))
+        if not acked and time.monotonic() < self.acking:
+            return
+        if not acked:
             self.node.get_logger().warning(f'not every {self.pub.topic_name} reader acknowledged within '
                                            f'{ACK_TIMEOUT_S:g} s')
+        self.acking = None
         self.ended = True
         self.status.set(State.IDLE, f'stream ended: {self.sequence} predicted records')
 
