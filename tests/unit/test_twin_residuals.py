@@ -172,3 +172,23 @@ def test_summary_ratio_is_pooled_over_samples(gust):
     num = np.sum((1.1 * v[:N]) ** 2) + np.sum((0.7 * v[N:3 * N]) ** 2)
     assert s['overall'] == pytest.approx(np.sqrt(num / np.sum(v[:3 * N] ** 2)), rel=1e-12)
     assert s['per_point'] == pytest.approx({'P0': 1.1, 'P1': 0.7}, rel=1e-12)
+
+
+def test_malformed_records_are_refused_in_one_line_never_raised(gust):
+    """as_record: a reference channel of 300 samples against a 600-sample velocity, a sample rate
+    of 0 or NaN, are a ValueError naming the fault (the node logs it and counts it); compare of a
+    pair whose reference length differs is 'not compared' with the reason, not numpy's broadcast
+    error; the well-formed control compares."""
+    from deltawing_bringup.twin.residuals import as_record
+    good = {'scan_point_index': 0, 'first_sample_index': 0, 'sample_rate_hz': FS, 'sequence': 3,
+            'velocity_mps': gust[:N], 'reference_angle_rad': gust[:N]}
+    assert as_record(good).velocity_mps.size == N
+    for bad, word in (({'reference_angle_rad': gust[:300]}, 'reference channel of 300 samples'),
+                      ({'sample_rate_hz': 0.0}, 'sample rate 0.0'), ({'sample_rate_hz': math.nan}, 'sample rate nan')):
+        with pytest.raises(ValueError, match=word):
+            as_record({**good, **bad})
+    m = Record(0, 0, FS, gust[:N], gust[:N])
+    p = Record(0, 0, FS, gust[:N], gust[:300])
+    r = compare(m, p)
+    assert not r.compared and 'reference of 300 samples' in r.reason
+    assert compare(m, Record(0, 0, FS, gust[:N], gust[:N])).compared

@@ -68,6 +68,7 @@ class TwinResidualsNode(Node):
                                      qos.subscription(topic))
         self.pub = self.create_publisher(TwinResidual, topics.TWIN_RESIDUALS.name, qos.publisher(topics.TWIN_RESIDUALS))
         self.sequence = 0
+        self.refused = 0         # malformed records (counted in the status)
         self.t_last, self.quiet_s = None, QUIET_S
         self.status = StatusReporter(self, self._progress, reason=(
             f'waiting for records on {topics.VIBROMETER_RECORDS.name} and {topics.MODEL_RECORDS.name}'))
@@ -76,7 +77,12 @@ class TwinResidualsNode(Node):
                                f'warning after {p["warn_after"]} in a row, pair timeout {p["pair_timeout_s"]:g} s')
 
     def _on_record(self, take, msg):
-        rec = as_record(msg)
+        try:
+            rec = as_record(msg)
+        except (ValueError, TypeError) as exc:   # a malformed message: one line, counted, never fatal
+            self.refused += 1
+            self.get_logger().warning(f'{msg.__class__.__name__} refused: {exc}')
+            return
         self.t_last = time.monotonic()
         self.quiet_s = max(QUIET_S, 2.0 * rec.velocity_mps.size / rec.sample_rate_hz)
         for r in take(rec, self.t_last):
@@ -95,7 +101,7 @@ class TwinResidualsNode(Node):
                                       f'{self.monitor.pair_timeout_s:g} s')
         s = self.monitor.run
         counts = (f'{s.pairs} pairs ({s.not_compared} not compared), {s.warnings} warnings, {s.lost} lost, '
-                  f'{self.monitor.pending} waiting')
+                  f'{self.monitor.pending} waiting' + (f', {self.refused} malformed refused' if self.refused else ''))
         if self.t_last is None:
             return
         if not self.monitor.pending and now - self.t_last > self.quiet_s:

@@ -82,10 +82,20 @@ def _get(m, name, default=None):
 
 
 def as_record(m) -> Record:
-    """A Record from a VibrometerRecord (rclpy or rosbags-decoded) or a dict with its field names."""
-    v = np.asarray(_get(m, 'velocity_mps'), float)
+    """A Record from a VibrometerRecord (rclpy or rosbags-decoded) or a dict with its field names.
+    ValueError (one line) for a malformed one: a reference channel of another length than the
+    velocity, a sample rate not finite and > 0, a negative first sample index."""
+    v = np.asarray(_get(m, 'velocity_mps'), float).ravel()
     ref = _get(m, 'reference_angle_rad')
-    ref = np.full(v.size, np.nan) if ref is None or len(ref) == 0 else np.asarray(ref, float)
+    ref = np.full(v.size, np.nan) if ref is None or len(ref) == 0 else np.asarray(ref, float).ravel()
+    if ref.size != v.size:
+        raise ValueError(f'record {_get(m, "sequence", "?")}: reference channel of {ref.size} samples, '
+                         f'velocity of {v.size}')
+    fs_raw = _get(m, 'sample_rate_hz')
+    if fs_raw is None or not (math.isfinite(float(fs_raw)) and float(fs_raw) > 0):
+        raise ValueError(f'record {_get(m, "sequence", "?")}: sample rate {fs_raw} Hz')
+    if int(_get(m, 'first_sample_index')) < 0:
+        raise ValueError(f'record {_get(m, "sequence", "?")}: first sample index {_get(m, "first_sample_index")}')
     pos = _get(m, 'position', (0.0, 0.0, 0.0))
     if not isinstance(pos, (tuple, list)):
         pos = tuple(float(_get(pos, c, 0.0)) for c in 'xyz')
@@ -179,6 +189,11 @@ def compare(measured: Record, model: Record, nperseg: int = 256, bound: float = 
         r.reason = (f'records differ: {vm.size} vs {vp.size} samples at {measured.sample_rate_hz:g} vs '
                     f'{model.sample_rate_hz:g} Hz')
         return r
+    for rec, what in ((measured, 'measured'), (model, 'model')):
+        if np.size(rec.reference_angle_rad) != rec.velocity_mps.size:
+            r.reason = (f'{what} record malformed: reference of {np.size(rec.reference_angle_rad)} samples, '
+                        f'velocity of {rec.velocity_mps.size}')
+            return r
     both = np.isfinite(vm) & np.isfinite(vp)
     r.n_samples = int(both.sum())
     if not r.n_samples:
