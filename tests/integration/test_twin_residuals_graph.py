@@ -14,6 +14,9 @@ from scipy import signal
 
 from rigtest.procs import start, stop
 from rigtest.twin_records import FS, pairs
+from deltawing_contract.parameters import table
+
+BOUND = table('twin_residuals')['bound'].default   # the node runs with its defaults
 
 PEER = os.path.join(os.path.dirname(__file__), 'peers', 'twin_peer.py')
 WARNING, IDLE, FAULT = 6, 0, 4
@@ -67,7 +70,7 @@ def test_residuals_are_the_records_numbers(run):
         np.testing.assert_array_equal(r['frequency_hz'], f_ref)
         _, psd = signal.welch(m['velocity_mps'], fs=FS, window='hann', nperseg=256)
         np.testing.assert_allclose(r['measured_psd'], psd, rtol=1e-12)
-        assert r['warning'] and r['disagreement'] > r['bound'] == 0.1
+        assert r['warning'] and r['disagreement'] > r['bound'] == BOUND
     r0 = res[0]
     assert r0['rms_ratio'] == pytest.approx(1.5, rel=1e-12)
     np.testing.assert_allclose(np.divide(r0['h1_measured_mag'], r0['h1_model_mag']), 1.5, rtol=1e-9)
@@ -85,7 +88,7 @@ def test_status_warns_at_the_third_above_the_bound_then_idles_with_the_lost_reco
     warn = [s for s in states if s['state'] == WARNING]
     assert warn, states
     assert warn[0]['reason'].startswith('point P0: disagreement ')
-    assert '> bound 0.1 for 3 records in a row' in warn[0]['reason']
+    assert f'> bound {BOUND:g} for 3 records in a row' in warn[0]['reason']
     last = states[-1]
     assert last['state'] == IDLE, states
     assert '4 pairs (1 not compared), 1 warnings, 1 lost, 0 waiting' in last['reason']
