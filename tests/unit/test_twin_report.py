@@ -56,3 +56,14 @@ def test_a_twin_bag_gives_the_same_summary_and_a_png(tmp_path):
     png = (tmp_path / 'out' / 'twin.png').read_bytes()
     assert png[:8] == b'\x89PNG\r\n\x1a\n' and len(png) > 20_000
     assert twin_png(measured[4:], model, tmp_path) is None   # no compared pair: no figure
+
+
+def test_the_live_segment_length_is_read_off_its_frequency_grid():
+    """live_nperseg: the grid compare makes for an odd cut (a 301-sample record at 256 Hz: 151
+    lines, df = 256/301) gives back 301, not 2 (151 - 1) = 300 (reference: scipy.signal.welch's
+    frequency grid for nperseg 301); an even one (256) gives 256."""
+    from scipy import signal
+    from deltawing_bringup.twin.report import live_nperseg
+    for L in (301, 256):
+        f, _ = signal.welch(np.zeros(L), fs=256.0, nperseg=L)
+        assert live_nperseg([{'frequency_hz': f}], [{'sample_rate_hz': 256.0}]) == L

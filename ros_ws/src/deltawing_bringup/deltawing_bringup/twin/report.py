@@ -53,8 +53,27 @@ def compare_all(records_measured, records_model, bound=None, nperseg=None, warn_
     return mon, out
 
 
+def live_nperseg(residual_msgs, records_measured):
+    """The segment length the live node used, from its frequency grid as compare made it:
+    df = fs / L (L = min(nperseg, record length), odd or even), fs the measured records'. None
+    without a grid."""
+    for r in residual_msgs:
+        f = np.asarray(_field(r, 'frequency_hz'), float)
+        if f.size > 1 and f[1] > f[0]:
+            fs = next((float(_field(m, 'sample_rate_hz')) for m in records_measured), None)
+            if fs is None:
+                fs = 2.0 * f[-1]
+            return int(round(fs / (f[1] - f[0])))
+    return None
+
+
 def twin_summary(records_measured, records_model, residual_msgs=None, *, bound=None, nperseg=None,
                  warn_after=None) -> dict | None:
+    s = _summary(records_measured, records_model, residual_msgs, bound, nperseg, warn_after)
+    return None if s is None else s[0]
+
+
+def _summary(records_measured, records_model, residual_msgs, bound, nperseg, warn_after):
     """summary['twin'] (residuals.RunSummary.summary(): measured_over_model_rms overall and per point,
     coherence_mean, pairs, warnings, lost, bound, ...); None when there is no model record.
 
@@ -67,10 +86,9 @@ def twin_summary(records_measured, records_model, residual_msgs=None, *, bound=N
     if residual_msgs:
         first = residual_msgs[0]
         bound = float(_field(first, 'bound')) if bound is None else bound
-        nf = max(len(_field(r, 'frequency_hz')) for r in residual_msgs)
-        if nperseg is None and nf > 1:
-            nperseg = 2 * (nf - 1)   # one-sided Welch grid of an even segment: nperseg / 2 + 1 lines
-    mon, _ = compare_all(records_measured, records_model, bound, nperseg, warn_after)
+        if nperseg is None:
+            nperseg = live_nperseg(residual_msgs, records_measured)
+    mon, res = compare_all(records_measured, records_model, bound, nperseg, warn_after)
     s = mon.summary()
     s['nperseg'] = mon.nperseg
     if residual_msgs:
@@ -79,7 +97,7 @@ def twin_summary(records_measured, records_model, residual_msgs=None, *, bound=N
         s['live'] = {'residuals': len(residual_msgs),
                      'above_bound': sum(bool(_field(r, 'warning')) for r in residual_msgs),
                      'disagreement_max': max(d) if d else float('nan')}
-    return s
+    return s, res
 
 
 def representative(residuals):
@@ -91,10 +109,11 @@ def representative(residuals):
     return done[order[(len(done) - 1) // 2]]
 
 
-def twin_png(records_measured, records_model, out_dir, *, bound=None, nperseg=None) -> str | None:
+def twin_png(records_measured, records_model, out_dir, *, bound=None, nperseg=None, residuals=None) -> str | None:
     """twin.png: the representative pair, measured and model on the same axes: velocity, PSD, H1
-    magnitude and phase, coherence. The file name, or None without a compared pair."""
-    _, res = compare_all(records_measured, records_model, bound, nperseg)
+    magnitude and phase, coherence. The file name, or None without a compared pair. residuals:
+    compare_all's, if already computed (else computed here)."""
+    res = residuals if residuals is not None else compare_all(records_measured, records_model, bound, nperseg)[1]
     r = representative(res)
     if r is None:
         return None
@@ -136,9 +155,10 @@ def twin_png(records_measured, records_model, out_dir, *, bound=None, nperseg=No
 def twin_report(bag_path, out_dir) -> dict | None:
     """summary['twin'] of a bag and twin.png in out_dir (summary['twin']['figure']); None without model records."""
     t = read_twin(bag_path)
-    s = twin_summary(t['measured'], t['model'], t['residuals'])
-    if s is None:
+    got = _summary(t['measured'], t['model'], t['residuals'], None, None, None)
+    if got is None:
         return None
+    s, res = got
     os.makedirs(out_dir, exist_ok=True)
-    s['figure'] = twin_png(t['measured'], t['model'], out_dir, bound=s['bound'], nperseg=s['nperseg'])
+    s['figure'] = twin_png(t['measured'], t['model'], out_dir, residuals=res)   # compared once
     return s
