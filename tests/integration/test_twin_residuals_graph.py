@@ -78,7 +78,7 @@ def test_residuals_are_the_records_numbers(run):
     assert r0['disagreement'] == pytest.approx(math.log(1.5), rel=1e-9)
     assert 0.75 < res[1]['rms_ratio'] < 0.95      # zeta 0.06 against 0.04: about sqrt(0.04 / 0.06)
     r3 = res[3]   # the invalidated prediction: reported, not compared
-    assert r3['n_samples'] == 0 and math.isnan(r3['rms_ratio']) and r3['frequency_hz'] == [] and not r3['warning']
+    assert r3['n_samples'] == 0 and math.isnan(r3['rms_ratio']) and len(r3['frequency_hz']) == 1 and math.isnan(r3['frequency_hz'][0]) and not r3['warning']
 
 
 def test_status_warns_at_the_third_above_the_bound_then_idles_with_the_lost_record(run):
