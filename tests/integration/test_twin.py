@@ -63,10 +63,33 @@ def test_twin_of_the_same_model_agrees_and_a_damper_model_warns(tmp_path, tunnel
 
 
 def test_a_lossy_stream_is_survived_and_its_gaps_named(tmp_path, tunnel_bag):
+    """2 % of the datagrams dropped: the follower's final 'stream ended: N gaps' has N > 0; every
+    measured record got a prediction; a record overlapping a named gap (the follower's 'gust
+    samples a..b missing (D s at t = T s)') is invalidated, and every invalidated one starts
+    before the end of a gap plus the model's settling (named in its reason); the
+    compared ones agree within 1 % (pooled rms ratio)."""
+    import re
     code, log, bag = _twin(tmp_path, tunnel_bag, 'daq_sim.drop=0.02', 'daq_sim.seed=3')
     assert code == 0, log
-    assert 'delta_wing_sim: state 6' in log and 'gap' in log, log   # the follower resynchronised, said so
+    ended = re.findall(r'stream ended: (\d+) gaps', log)
+    assert ended and int(ended[-1]) > 0, log
+    gaps = [(float(t), float(t) + float(d)) for d, t in re.findall(r'\(([\d.]+) s at t = ([\d.]+) s\)', log)]
+    assert gaps, log
     t = read_twin(bag)
+    from deltawing_bringup.twin.residuals import INVALIDATED, as_record
+    settle = [float(x) for m in t['model'] for x in re.findall(r'([\d.]+) s of settling', as_record(m).status_reason)]
+    assert settle, [as_record(m).status_reason for m in t['model']]
+    settle = max(settle)
     assert len(t['model']) == len(t['measured']) >= 4   # every measured record got its prediction
     s = twin_summary(t['measured'], t['model'], t['residuals'])
-    assert s['lost'] == 0 and s['pairs'] >= 1, s
+    assert s['lost'] == 0 and s['pairs'] >= 1 and s['compared'] >= 1, s
+    assert abs(s['measured_over_model_rms']['overall'] - 1) < 0.01, s
+    for m in (as_record(x) for x in t['model']):
+        a = m.first_sample_index / m.sample_rate_hz
+        b = a + m.velocity_mps.size / m.sample_rate_hz
+        hit = any(g0 < b and g1 > a for g0, g1 in gaps)
+        near = any(g0 < b and g1 + settle + 0.01 > a for g0, g1 in gaps)
+        if hit and a > 0:
+            assert m.status == INVALIDATED, (a, b, gaps)
+        if m.status == INVALIDATED and a > 0:
+            assert near, (a, b, m.status_reason, gaps)
