@@ -73,6 +73,7 @@ class FlutterMonitorNode(Node):
         self.n_records = 0
         self.refused = {'records': 0, 'gust chunks': 0}
         self.t_published = 0.0       # t_data of the last published estimate
+        self.t_last_stamp = -math.inf  # window end of the last published estimate [stream s]
         self.status = StatusReporter(self, self._progress,
                                      reason=f'waiting for records on {topics.VIBROMETER_RECORDS.name}')
         self.create_timer(STEP_S, self.step)
@@ -138,7 +139,9 @@ class FlutterMonitorNode(Node):
             if e is not None:   # None: the /gust chunk of this time has not come yet; try again
                 self.due = False
                 self.next_update = self.t_data + self.period_s
-                self.pub.publish(margin_message(e))
+                if e.stamp_s > self.t_last_stamp:   # the same window again (an undecided airspeed step
+                    self.pub.publish(margin_message(e))   # holds its end): already published
+                    self.t_last_stamp = e.stamp_s
                 self.t_published = self.t_data
                 # after the stream's end the node is done (IDLE): the launcher need not wait for it
                 self.status.set(State.IDLE if self.ended else State.RUNNING,

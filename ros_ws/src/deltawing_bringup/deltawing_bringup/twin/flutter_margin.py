@@ -486,7 +486,11 @@ class FlutterMonitor:
             self.points_seen.append(point)
         rec = _Record(float(t_first_s), int(first_sample_index), float(sample_rate_hz), v, r, point)
         self.records.append(rec)
-        t_cut = max(x.t_end for x in self.records[-4:]) - self.window_s - self.settle_s - KEEP_S
+        # pruned against the airspeed known so far, not the newest record: records that arrive ahead
+        # of their /gust (a busy node takes a queue of records first) may still belong to an airspeed
+        # that is about to be left behind and needs its last window (seen: a batch run lost 20 m/s)
+        t_ref = min(max(x.t_end for x in self.records[-4:]), self.t_known)
+        t_cut = t_ref - self.window_s - self.settle_s - KEEP_S
         open_ = [sg.t_start for sg in self.segments[:-1] if not sg.final]   # kept until their last window is done
         t_cut = min([t_cut] + open_)
         while self.records and self.records[0].t_end < t_cut:
