@@ -37,7 +37,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.special import hankel2
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_info  # noqa: E402
@@ -45,6 +44,8 @@ from machine import machine_info  # noqa: E402
 from delta_wing_sim.aero import frequency, lattice, loads, pencil  # noqa: E402
 from delta_wing_sim.aero import structural_coupling as sc  # noqa: E402
 from delta_wing_sim.aero.system import AeroSystem  # noqa: E402
+from delta_wing_sim.aero.theodorsen import section_coefficients as theodorsen_section  # noqa: E402
+from delta_wing_sim.aero.theodorsen import theodorsen_function as theodorsen  # noqa: E402,F401
 from delta_wing_sim.analyses.flutter import FullOrderFlutter, flutter_point  # noqa: E402
 from delta_wing_sim.plant import PlantConfig, build_plant  # noqa: E402
 from delta_wing_sim.structure.model import build_structure  # noqa: E402
@@ -55,21 +56,6 @@ K_2D = (0.05, 0.1, 0.25, 0.5, 0.75, 1.0)
 
 
 # -- (a) 2-D limit vs Theodorsen ------------------------------------------------------------------
-
-def theodorsen(k):
-    """C(k) = H1(2)(k) / (H1(2)(k) + i H0(2)(k))."""
-    h1, h0 = hankel2(1, k), hankel2(0, k)
-    return h1 / (h1 + 1j * h0)
-
-
-def theodorsen_section(k):
-    """Theodorsen c_l, c_m (mid chord, nose up) per h/b (plunge, down) and per alpha (pitch about
-    mid chord), harmonic e^{i omega t}: rows (plunge, pitch), columns (c_l, c_m)."""
-    C = theodorsen(k)
-    return np.array([[np.pi * (-k ** 2 + 2j * k * C), 0.5 * np.pi * 1j * k * C],
-                     [np.pi * (1j * k + 2 * C * (1 + 0.5j * k)),
-                      0.5 * np.pi * (-0.5j * k + k ** 2 / 8 + C * (1 + 0.5j * k))]])
-
 
 def strip_lattice(nx):
     y = np.r_[0.0, np.geomspace(0.5, 40.0, 16)]

@@ -16,24 +16,11 @@ tolerance: what holds, measured (docs/plant.md "Load point", bench/bench_load_po
 """
 import numpy as np
 import pytest
-from scipy.special import hankel2
 
 from delta_wing_sim.aero import frequency, lattice, loads, pencil, structural_coupling as sc
+from delta_wing_sim.aero.theodorsen import section_coefficients as reference
 
 K_LIST = (0.05, 0.1, 0.25, 0.5, 0.75, 1.0)
-
-
-def theodorsen(k):
-    h1, h0 = hankel2(1, k), hankel2(0, k)
-    return h1 / (h1 + 1j * h0)
-
-
-def reference(k):
-    """[[c_l,h, c_m,h], [c_l,a, c_m,a]] of the module doc."""
-    C = theodorsen(k)
-    return np.array([[np.pi * (-k ** 2 + 2j * k * C), 0.5 * np.pi * 1j * k * C],
-                     [np.pi * (1j * k + 2 * C * (1 + 0.5j * k)),
-                      0.5 * np.pi * (-0.5j * k + k ** 2 / 8 + C * (1 + 0.5j * k))]])
 
 
 def strip_pencil(nx):
