@@ -168,3 +168,18 @@ def test_set_of_one_airspeed_sets_the_tunnels_airspeed():
     checked = validate(sc)
     assert checked['delta_wing_sim']['airspeed_mps'] == checked['gust_generator']['airspeed_mps'] == 30.0
     assert isinstance(checked['delta_wing_sim']['airspeed_mps'], float)
+
+
+@pytest.mark.parametrize('node, params, key', [
+    ('vibrometer', '{follow_records: true, namespace: /model, noise_std_mps: 0.001}', 'noise_std_mps'),
+    ('vibrometer', '{follow_records: true, scan_mode: grid}', 'scan_mode'),
+    ('delta_wing_sim', '{follow: true, namespace: /model, stall_timeout_s: 5.0}', 'stall_timeout_s')])
+def test_a_follow_mode_refuses_what_does_not_apply(tmp_path, node, params, key):
+    """The twin's model vibrometer samples at the measured records' points and times and adds no
+    noise; the follower never waits for a gust generator: such settings would be ignored silently."""
+    from deltawing_bringup.launch.scenario import ScenarioError, load
+    from deltawing_bringup.launch.validate import validate
+    path = tmp_path / 'sc.yaml'
+    path.write_text(f'name: t\nnodes:\n  {node}:\n    parameters: {params}\n')
+    with pytest.raises(ScenarioError, match=f'{key}: does not apply with'):
+        validate(load(str(path)))

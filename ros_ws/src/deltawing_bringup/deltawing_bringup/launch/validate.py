@@ -54,8 +54,23 @@ def _gust(spec, p):
     _loads('gust config', spec, 'config_yaml' if p['config_yaml'] else 'config_file', build)
 
 
+#: Parameters that mean nothing in a follow mode (the twin, docs/twin.md): given, they are refused.
+NOT_IN_FOLLOW = {'delta_wing_sim': ('follow', ('initial_w_over_h', 'stall_timeout_s')),
+                 'vibrometer': ('follow_records', ('scan_mode', 'grid_nx', 'grid_ny', 'noise_std_mps', 'seed'))}
+
+
+def _follow_mode(spec, p):
+    flag, keys = NOT_IN_FOLLOW[spec.name]
+    if p[flag]:
+        for key in keys:
+            if key in spec.parameters:
+                raise _fail(spec, key, f'does not apply with {flag}: true (the twin takes its times, points and '
+                                       f'airspeed from the measured stream: docs/twin.md)')
+
+
 def _plant(spec, p):
     from delta_wing_sim.plant import PlantConfig
+    _follow_mode(spec, p)
     overrides = {k: p[k] for k in ('form', 'nonlinear', 'inplane_option') if p[k] is not None}
     if p['config_file'] and not os.path.isfile(p['config_file']):
         raise _fail(spec, 'config_file', f'no such plant config file {p["config_file"]}')
@@ -64,6 +79,7 @@ def _plant(spec, p):
 
 def _vibrometer(spec, p):
     from vibrometer.config import load_config, settings_from_config
+    _follow_mode(spec, p)
 
     def build():
         if p['config_file'] and not os.path.isfile(p['config_file']):
