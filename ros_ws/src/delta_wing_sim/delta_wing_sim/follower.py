@@ -52,6 +52,8 @@ from typing import List, Optional
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from .lockstep import GustPiece
+
 #: Stream samples kept on either side of an interpolated time (see the module doc).
 MARGIN = 20
 #: Airspeed tolerance of the switch [m/s]: 0.5 % of 20 m/s, 1 % in dynamic pressure.
@@ -66,15 +68,10 @@ SETTLE_TIME_CONSTANTS = 3.0
 
 
 @dataclass
-class MeasuredGust:
-    """A measured gust block (the GustChunk fields the follower reads)."""
-    sequence: int
-    first_sample_index: int
-    sample_rate_hz: float
-    angle_rad: np.ndarray
-    airspeed_mps: float
-    t0_s: float            # stream time of the first sample
-    station_x_m: float = REFERENCE_STATION_X_M   # where the angle was measured (reference_station_x_m)
+class MeasuredGust(GustPiece):
+    """A measured gust block: the GustChunk fields the lockstep reads (lockstep.GustPiece), and the
+    station the angle was measured at (reference_station_x_m)."""
+    station_x_m: float = REFERENCE_STATION_X_M
 
     @property
     def end_index(self) -> int:
