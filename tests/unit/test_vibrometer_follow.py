@@ -56,6 +56,21 @@ def measured(rec):
     return MeasuredRecord(rec.sequence, rec.point, rec.sample_rate_hz, rec.first_sample_index, rec.velocity_mps.size)
 
 
+
+def _predict_across_gap(skip, **kw):
+    """(the instrument's records, the predictor's) at the tip point for a wing-state stream with
+    the plant steps skip[0]..skip[1] missing, fed in random chunks."""
+    point = points_from_xy([(0.95 * C, 0.9 * C)])
+    ref = feed_vibrometer(point, skip)
+    q_dot, gust = wing_state()
+    pred = RecordPredictor(SETTINGS, X, Y, TRI, SHAPES, **kw)
+    for r in ref:
+        pred.add(measured(r))
+    out = []
+    for k, n in chunks(np.random.default_rng(9), skip):
+        out += pred.feed_state(k, (k + 1) * DT, DT, q_dot[k:k + n], gust[k:k + n])
+    return ref, out + pred.end()
+
 def test_predicted_records_are_the_instruments_records():
     """Same velocity and reference as Vibrometer.feed (1e-12 of the peak), other chunking; a
     measured record given before the model covers it comes out with the chunk that covers it."""
@@ -87,17 +102,7 @@ def test_a_model_gap_invalidates_the_records_the_instrument_invalidates():
     """Steps 2000..2299 never fed (0.38 s, in the first record): the records the instrument invalidates (the
     one across the gap; those starting within its filter's settling time) are invalidated with the reason, the
     others equal; nothing is dropped."""
-    point = points_from_xy([(0.95 * C, 0.9 * C)])
-    skip = (2000, 2300)
-    ref = feed_vibrometer(point, skip)
-    q_dot, gust = wing_state()
-    pred = RecordPredictor(SETTINGS, X, Y, TRI, SHAPES)
-    for r in ref:
-        pred.add(measured(r))
-    out = []
-    for k, n in chunks(np.random.default_rng(9), skip):
-        out += pred.feed_state(k, (k + 1) * DT, DT, q_dot[k:k + n], gust[k:k + n])
-    out += pred.end()
+    ref, out = _predict_across_gap((2000, 2300))
     assert len(out) == len(ref) == 3
     assert [p.status for p in out] == [r.status for r in ref] == [STATUS_INVALIDATED, STATUS_VALID, STATUS_VALID]
     assert 'model gap: steps 2000..2299 missing' in out[0].status_reason
@@ -145,17 +150,7 @@ def test_after_a_model_gap_the_structure_settles_then_records_agree():
     ts = model_settle_s([7.4, 29.0, 61.0], [0.04, 0.04, 0.04])
     assert ts == pytest.approx(3.0 / (0.04 * 2 * np.pi * 7.4))
     assert model_settle_s([7.4], [0.5]) == pytest.approx(0.5)          # never below the filter's
-    point = points_from_xy([(0.95 * C, 0.9 * C)])
-    skip = (3000, 3100)
-    ref = feed_vibrometer(point, skip)
-    q_dot, gust = wing_state()
-    pred = RecordPredictor(SETTINGS, X, Y, TRI, SHAPES, settle_s=ts)
-    for r in ref:
-        pred.add(measured(r))
-    out = []
-    for k, n in chunks(np.random.default_rng(9), skip):
-        out += pred.feed_state(k, (k + 1) * DT, DT, q_dot[k:k + n], gust[k:k + n])
-    out += pred.end()
+    ref, out = _predict_across_gap((3000, 3100), settle_s=ts)
     assert [r.status for r in ref] == [STATUS_INVALIDATED, STATUS_VALID, STATUS_VALID]
     assert [p.status for p in out] == [STATUS_INVALIDATED, STATUS_INVALIDATED, STATUS_VALID]
     assert '1.613 s of settling' in out[1].status_reason
