@@ -175,3 +175,57 @@ def test_malformed_input_is_refused_and_changes_nothing():
     ctl.add(MeasuredRecord(0, pt, 256.0, 600, 600))
     exp = ctl.feed_state(0, DT, DT, q_dot[:4000], gust[:4000])
     assert len(out) == len(exp) == 1 and np.array_equal(out[0].velocity_mps, exp[0].velocity_mps)
+
+
+def _ldv_and_model(daq_rate_hz):
+    """(the ingest's LDV records of a velocity signal at the DAQ rate, tunnel/ldv.py LdvRecords, and
+    the model vibrometer's records predicted from the same signal at the 787 Hz plant rate; daq_rate_hz
+    None: the plant-rate path of the emulated vibrometer)."""
+    from deltawing_bringup.tunnel import channel_map
+    from deltawing_bringup.tunnel.ldv import LdvRecords
+    cmap = channel_map.load('channel_map_emulated.yaml')
+    fd = cmap.daq['sample_rate_hz']
+
+    def v(t):
+        return 0.2 * np.sin(2 * np.pi * 7.4 * t) + 0.06 * np.sin(2 * np.pi * 29 * t + 1) + 0.02 * np.sin(2 * np.pi * 61 * t)
+
+    def g(t):
+        return 0.01 * np.sin(2 * np.pi * 7.4 * t + 0.3)
+    ldv = LdvRecords(cmap.channel('ldv'), cmap.records)
+    tk = np.arange(int(8.0 * fd)) / fd
+    recs = []
+    for k in range(0, tk.size, 128):                               # the DAQ's 128-sample blocks
+        recs += ldv.feed(k, fd, v(tk[k:k + 128]), g(tk[k:k + 128]))
+    # one mode, 1 everywhere on a mesh around the plate: the model's beam velocity is q_dot d_z
+    x, y = np.array([0.0, 1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0, 1.0])
+    settings = InstrumentSettings(sample_rate_hz=cmap.records['sample_rate_hz'])
+    pred = RecordPredictor(settings, x, y, np.array([[0, 1, 2], [0, 2, 3]]), np.ones((1, 4)), keep_s=20.0,
+                           daq_rate_hz=daq_rate_hz)
+    tn = np.arange(int(8.1 / DT)) * DT
+    d_z = recs[0].point.normal_gain
+    out = []
+    for k in range(0, tn.size, 97):
+        out += pred.feed_state(k, tn[k], DT, v(tn[k:k + 97])[:, None] / d_z, g(tn[k:k + 97]))
+    for r in recs:
+        out += pred.add(measured(r))
+    out += pred.end()
+    assert len(out) == len(recs) >= 3 and all(o.status == STATUS_VALID for o in out)
+    return recs, out
+
+
+def _gap(recs, out, field):
+    meas = np.concatenate([getattr(r, field) for r in recs])
+    model = np.concatenate([getattr(o, field) for o in out])
+    return np.sqrt(np.mean((model - meas) ** 2)) / np.sqrt(np.mean(meas ** 2))
+
+
+def test_daq_rate_chain_predicts_the_ingests_ldv_records():
+    """Reference: tunnel/ldv.py LdvRecords (the instrument at the 2560 Hz DAQ rate) on the signal
+    sampled at the DAQ instants. The model vibrometer with the DAQ rate, fed the same signal at the
+    787 Hz plant rate, agrees sample by sample to 1e-3 of the rms (velocity and reference); the
+    plant-rate path (no DAQ rate known) does not (the two filters' delays differ: several %)."""
+    recs, out = _ldv_and_model(2560.0)
+    assert _gap(recs, out, 'velocity_mps') < 1e-3
+    assert _gap(recs, out, 'reference_angle_rad') < 1e-3
+    recs, out = _ldv_and_model(None)
+    assert _gap(recs, out, 'velocity_mps') > 1e-2

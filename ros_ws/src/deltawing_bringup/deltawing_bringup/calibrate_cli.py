@@ -26,9 +26,10 @@ package: delta_wing_sim does not depend on it, deltawing_bringup depends on both
 * ingested tunnel records (the bag holds /ingest/stats; tunnel/ldv.py LdvRecords): the LDV's
   velocity sampled by the DAQ at its rate (the /gust rate) and cut into records by the same
   library sampler at the DAQ rate: the model's plate-normal velocity at each record's point
-  (a cubic spline through the plant's steps at the DAQ instants k / fs_daq), low-passed at the DAQ
-  rate with the band ldv.py uses (min(vibrometer.yaml bandwidth, 0.45 x record rate)), sampled
-  on the record clock, times d_z: the component along the beam, which the LDV measures and ldv.py
+  through the library's DAQ-rate chain, vibrometer.antialias.DaqRateSampler, the one the twin's
+  model vibrometer uses (cubic interpolation through the plant's steps at the DAQ instants
+  k / fs_daq, low-passed at the DAQ rate with the band ldv.py uses, antialias.daq_bandwidth_hz:
+  min(vibrometer.yaml bandwidth, 0.45 x record rate), sampled on the record clock), times d_z: the component along the beam, which the LDV measures and ldv.py
   passes through unscaled. One filter
   per scan point, run over the whole stream: a multi-point schedule's filter transients at the
   head's moves are not modelled (the instrument's own assumption, instrument.py), nor the
@@ -111,6 +112,7 @@ def _instrument_settings(path, records, ldv=False):
     dropouts; the records' rate must be its. ldv: the ingest's LDV records, whose rate is the
     channel map's and whose band is min(bandwidth, 0.45 x rate) (tunnel/ldv.py)."""
     from delta_wing_sim.analyses.calibrate import CalibrationError
+    from vibrometer.antialias import daq_bandwidth_hz
     from vibrometer.config import load_config
     from vibrometer.instrument import InstrumentSettings
     try:
@@ -122,7 +124,7 @@ def _instrument_settings(path, records, ldv=False):
         raise CalibrationError(f'the records come at several sample rates ({rates} Hz)')
     inst = dict(inst, noise_std_mps=0.0, dropout_probability=0.0)
     if ldv:
-        inst.update(sample_rate_hz=rates[0], bandwidth_hz=min(inst['bandwidth_hz'], 0.45 * rates[0]))
+        inst.update(sample_rate_hz=rates[0], bandwidth_hz=daq_bandwidth_hz(inst['bandwidth_hz'], rates[0]))
     s = InstrumentSettings.from_dict(inst)
     if rates[0] != s.sample_rate_hz:
         raise CalibrationError(f"the records are sampled at {rates[0]:g} Hz, {path or 'the shipped vibrometer.yaml'} "
@@ -176,9 +178,8 @@ def vibrometer_instrument(records, settings, mesh=None):
 
 def ldv_instrument(records, settings, daq_rate_hz):
     """Measurement.instrument of ingested LDV records (tunnel/ldv.py): the model's beam velocity at
-    each record's point at the DAQ rate, through the library's anti-alias sampler at that rate."""
-    from scipy.interpolate import CubicSpline
-    from vibrometer.antialias import AntiAliasSampler
+    each record's point at the DAQ rate, through the library's DAQ-rate chain (DaqRateSampler)."""
+    from vibrometer.antialias import DaqRateSampler
     fs, bandwidth = settings.sample_rate_hz, settings.bandwidth_hz    # tunnel/ldv.py's (_instrument_settings)
     pts = [_scan_point(r) for r in records]
     keys = sorted({(p.x_m, p.y_m, p.direction) for p in pts})
@@ -191,17 +192,10 @@ def ldv_instrument(records, settings, daq_rate_hz):
             y = np.array([k[1] for k in keys])
             cache['W'] = np.asarray(model.mode_values(x, y)) * np.array([k[2][2] for k in keys])[None, :]
         rows = q_dot @ cache['W']                                  # beam velocity per point, per step
-        n = rows.shape[0]
-        t_rows = t_first_s + np.arange(n) * dt_s
         ok = np.isfinite(rows).all(axis=1)
-        n_ok = int(np.argmin(ok)) if not ok.all() else n
-        k0 = int(np.ceil(t_first_s * daq_rate_hz - 1e-9))
-        k1 = int(np.floor(t_rows[max(n_ok - 1, 0)] * daq_rate_hz + 1e-9))
-        sampler = AntiAliasSampler(len(keys), fs, bandwidth, settings.ripple_db, settings.attenuation_db)
-        idx, vals = np.zeros(0, int), np.zeros((0, len(keys)))
-        if n_ok >= 4 and k1 > k0:
-            daq = CubicSpline(t_rows[:n_ok], rows[:n_ok])(np.arange(k0, k1 + 1) / daq_rate_hz)
-            idx, vals = sampler.push(k0, k0 / daq_rate_hz, 1.0 / daq_rate_hz, daq)
+        n_ok = int(np.argmin(ok)) if not ok.all() else rows.shape[0]
+        sampler = DaqRateSampler(len(keys), daq_rate_hz, fs, bandwidth, settings.ripple_db, settings.attenuation_db)
+        idx, vals = sampler.push(0, t_first_s, dt_s, rows[:n_ok])
         out = []
         for r, c, p in zip(records, col, pts):
             j = int(r.first_sample_index) + np.arange(len(r.velocity_mps))

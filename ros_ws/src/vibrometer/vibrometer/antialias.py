@@ -170,3 +170,89 @@ class AntiAliasSampler:
         self._seg, self._next_step = None, None
         self._tail_t, self._tail_y = np.zeros(0), np.zeros((0, self.n_channels))
         self.next_sample = int(next_sample)
+
+
+# --- the DAQ-rate chain: a laser vibrometer recorded by a tunnel DAQ (docs/twin.md) ---------------
+
+def daq_bandwidth_hz(bandwidth_hz: float, record_rate_hz: float) -> float:
+    """Pass-band edge of the DAQ-rate anti-alias filter that makes LDV records at record_rate_hz:
+    vibrometer.yaml's bandwidth, capped at 0.45 x the record rate (its stop band starts at the
+    record Nyquist frequency, 0.5 x). The one rule of the ingest (tunnel/ldv.py), the model
+    vibrometer of the twin (follow.RecordPredictor with a DAQ rate) and rig calibrate."""
+    return min(float(bandwidth_hz), 0.45 * float(record_rate_hz))
+
+
+class DaqRateSampler:
+    """The plant's steps made into records as the tunnel's DAQ and ingest make them: the channels
+    interpolated at the DAQ instants k / daq_rate_hz (4-point Lagrange, cubic, through the plant's
+    steps; the plant at rest before its first step, as AntiAliasSampler assumes), then the
+    AntiAliasSampler at the DAQ rate (the filter and the record clock tunnel/ldv.py runs on the
+    DAQ samples). Same push / reset / next_sample interface as AntiAliasSampler.
+
+    Interpolation error of a tone at f: (2 pi f dt)^4 * 0.5625 / 24 of its amplitude (Lagrange
+    remainder, dt the plant step): 1.5e-5 at 20 Hz, 6e-4 at 50 Hz for the 787 Hz plant (20 m/s)."""
+
+    def __init__(self, n_channels: int, daq_rate_hz: float, sample_rate_hz: float = 256.0,
+                 bandwidth_hz: float = 100.0, ripple_db: float = 0.001, attenuation_db: float = 80.0):
+        if not (math.isfinite(daq_rate_hz) and daq_rate_hz > 0):
+            raise ValueError(f"DAQ rate must be positive, got {daq_rate_hz}")
+        self.daq_rate_hz = float(daq_rate_hz)
+        self.inner = AntiAliasSampler(n_channels, sample_rate_hz, bandwidth_hz, ripple_db, attenuation_db)
+        self.n_channels = self.inner.n_channels
+        self.sample_rate_hz = self.inner.sample_rate_hz
+        self.reset()
+
+    @property
+    def next_sample(self) -> int:
+        return self.inner.next_sample
+
+    def reset(self, next_sample: int = 0) -> None:
+        """Forget the stream (after a gap): the filter restarts from rest at the next data."""
+        self.inner.reset(next_sample)
+        self._seg: Optional[Tuple[int, float, float]] = None
+        self._next_step: Optional[int] = None
+        self._tail_t, self._tail_y = np.zeros(0), np.zeros((0, self.n_channels))
+        self._next_daq: Optional[int] = None
+
+    def push(self, first_step_index: int, t_first_s: float, dt_s: float,
+             x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Plant steps first_step_index .. (x: (n_steps, n_channels), step n at t_first_s +
+        (n - first_step_index) dt_s) in; the record samples (indices, values) that became computable."""
+        x = np.asarray(x, dtype=float)
+        if x.ndim != 2 or x.shape[1] != self.n_channels:
+            raise ValueError(f"expected input of shape (n_steps, {self.n_channels}), got {x.shape}")
+        if not (dt_s > 0 and math.isfinite(dt_s)):
+            raise ValueError(f"plant dt must be positive and finite, got {dt_s}")
+        if self._next_step is not None and first_step_index != self._next_step:
+            raise ValueError(f"plant input is not contiguous: expected step {self._next_step}, "
+                             f"got {first_step_index} (use reset() after a gap)")
+        fd = self.daq_rate_hz
+        if self._seg is None:
+            self._tail_t = np.array([t_first_s - dt_s])          # at rest before the first step
+            self._tail_y = np.zeros((1, self.n_channels))
+            self._next_daq = math.ceil(t_first_s * fd - 1e-9)
+        if self._seg is None or abs(dt_s - self._seg[2]) > 1e-12 * self._seg[2]:
+            self._seg = (int(first_step_index), float(t_first_s), float(dt_s))
+        self._next_step = int(first_step_index) + x.shape[0]
+        empty = np.zeros(0, dtype=np.int64), np.zeros((0, self.n_channels))
+        if x.shape[0] == 0:
+            return empty
+        n0, t0, dt = self._seg
+        t_all = np.concatenate([self._tail_t, t0 + (np.arange(first_step_index, self._next_step) - n0) * dt])
+        y_all = np.concatenate([self._tail_y, x])
+        keep = min(3, t_all.size)
+        tail = t_all[-keep:], y_all[-keep:]
+        # DAQ instants whose stencil (j-1 .. j+2) is inside t_all, j the step at or before them
+        k = np.arange(self._next_daq, math.floor(t_all[-2] * fd) + 1 if t_all.size >= 2 else self._next_daq,
+                      dtype=np.int64)
+        tau = k / fd
+        j = np.searchsorted(t_all, tau, side='right') - 1
+        ok = (j >= 1) & (j + 2 < t_all.size)
+        k, tau, j = k[ok], tau[ok], j[ok]
+        self._tail_t, self._tail_y = tail
+        if not k.size:
+            return empty
+        stencil = j[:, None] + np.arange(-1, 3)[None, :]
+        daq = _lagrange4(t_all[stencil], y_all[stencil], tau)
+        self._next_daq = int(k[-1]) + 1
+        return self.inner.push(int(k[0]), k[0] / fd, 1.0 / fd, daq)

@@ -29,7 +29,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .antialias import AntiAliasSampler
+from .antialias import AntiAliasSampler, DaqRateSampler, daq_bandwidth_hz
 from .instrument import SETTLE_S, InstrumentSettings, Record
 from .scan import STATUS_INVALIDATED, STATUS_VALID, ScanPoint
 from .shapes import mode_values_at
@@ -66,14 +66,24 @@ class RecordPredictor:
     records that became complete, in the order the measured ones came. end() flushes the rest."""
 
     def __init__(self, settings: InstrumentSettings, x_m, y_m, triangles, shapes, keep_s: float = 120.0,
-                 settle_s: float = SETTLE_S):
+                 settle_s: float = SETTLE_S, daq_rate_hz: Optional[float] = None):
+        """daq_rate_hz None: the records are the emulated vibrometer's (the filter at the plant rate,
+        settings' rate and band). Else they are a tunnel DAQ's (tunnel/ldv.py): the model's channels
+        go through the DAQ-rate chain (antialias.DaqRateSampler) with settings.sample_rate_hz as the
+        record rate and the band rule daq_bandwidth_hz."""
         self.settings = settings
         self.settle_s = max(float(settle_s), SETTLE_S)
         self.fs = float(settings.sample_rate_hz)
+        self.daq_rate_hz = None if daq_rate_hz is None else float(daq_rate_hz)
         self.mesh = (np.asarray(x_m, float), np.asarray(y_m, float), np.asarray(triangles), np.asarray(shapes, float))
         self.n_modes = int(self.mesh[3].size // self.mesh[0].size)
-        self.sampler = AntiAliasSampler(self.n_modes + 1, self.fs, settings.bandwidth_hz, settings.ripple_db,
-                                        settings.attenuation_db)
+        if self.daq_rate_hz is None:
+            self.sampler = AntiAliasSampler(self.n_modes + 1, self.fs, settings.bandwidth_hz, settings.ripple_db,
+                                            settings.attenuation_db)
+        else:
+            self.sampler = DaqRateSampler(self.n_modes + 1, self.daq_rate_hz, self.fs,
+                                          daq_bandwidth_hz(settings.bandwidth_hz, self.fs), settings.ripple_db,
+                                          settings.attenuation_db)
         self.keep = max(1, int(keep_s * self.fs))
         self.base: Optional[int] = None        # instrument sample index of _vals[0]
         self._vals = np.zeros((0, self.n_modes + 1))

@@ -17,15 +17,20 @@ direction, samples and stamps; no noise, no dropouts; invalidated with the reaso
 cannot cover it) on <namespace>/vibrometer/records as soon as the model's state covers it. Its
 status time is the stream time up to which every measured record it holds has been answered; it
 goes IDLE 'stream ended' once the follower plant (/plant/status) says its stream ended and the
-records left are out and acknowledged.
+records left are out and acknowledged. Records from a tunnel DAQ (an ingest publishes /ingest/stats):
+predicted through the DAQ-rate chain (vibrometer.antialias.DaqRateSampler) at /ingest/stats
+declared_rate_hz, the rate the ingest makes its LDV records at, with the measured records' own
+sample rate and the band rule daq_bandwidth_hz, as tunnel/ldv.py makes them; else (the emulated
+vibrometer's records) the filter at the plant rate, vibrometer.yaml's rate and band.
 """
+import dataclasses
 import math
 import time
 
 import numpy as np
 from delta_wing_msgs.msg import ModeShapes, ScanPointResult, VibrometerRecord, WingStateChunk
 from delta_wing_msgs.srv import SetScan
-from delta_wing_msgs.msg import RigStatus
+from delta_wing_msgs.msg import IngestStatus, RigStatus
 from deltawing_contract import qos, topics
 from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.node import declare_parameters, main_of
@@ -36,6 +41,7 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 
 from vibrometer import scan as scan_mod
+from vibrometer.antialias import daq_bandwidth_hz
 from vibrometer.config import build_schedule, load_config, settings_from_config
 from vibrometer.follow import MeasuredRecord, RecordPredictor, model_settle_s
 from vibrometer.instrument import Vibrometer
@@ -201,13 +207,18 @@ class VibrometerNode(Node):
         return t, self.sequence - 1
 
 
+MAX_BACKLOG = 4000   # messages held before the first measured record (~200 s of 0.05 s wing-state chunks)
+
+
 class FollowRecords:
     """The model vibrometer's ROS side: vibrometer.follow.RecordPredictor between the topics."""
 
     def __init__(self, node, namespace):
         self.node = node
         self.predictor = None
-        self.backlog = []        # wing-state chunks and measured records before the mode shapes
+        self.modes = None
+        self.daq_rate_hz = None  # /ingest/stats declared_rate_hz: the records come from a tunnel DAQ
+        self.backlog = []        # wing-state chunks and measured records before the predictor is built
         self.ended = False
         t = {k: topics.in_namespace(v, namespace) for k, v in (
             ('modes', topics.MODE_SHAPES), ('state', topics.WING_STATE), ('records', topics.VIBROMETER_RECORDS))}
@@ -216,6 +227,8 @@ class FollowRecords:
         node.create_subscription(WingStateChunk, t['state'].name, self.on_state, qos.subscription(t['state']))
         node.create_subscription(VibrometerRecord, topics.VIBROMETER_RECORDS.name, self.on_measured,
                                  qos.subscription(topics.VIBROMETER_RECORDS))
+        node.create_subscription(IngestStatus, topics.INGEST_STATS.name, self.on_ingest_stats,
+                                 qos.subscription(topics.INGEST_STATS))
         plant_status = topics.status_topic('delta_wing_sim')
         node.create_subscription(RigStatus, plant_status.name, self.on_plant_status, qos.subscription(plant_status))
         self.sequence = 0
@@ -227,16 +240,48 @@ class FollowRecords:
         self.names = t
 
     def on_modes(self, msg):
-        if self.predictor is not None:
+        if self.modes is None:
+            self.modes = msg
+            self._build()
+
+    def on_ingest_stats(self, msg):
+        rate = float(msg.declared_rate_hz)
+        if self.daq_rate_hz is not None or not (math.isfinite(rate) and rate > 0):
             return
-        s = self.node.settings
+        self.daq_rate_hz = rate
+        if self.predictor is not None and self.predictor.daq_rate_hz is None:
+            self._refuse(f'{topics.INGEST_STATS.name} came after the model vibrometer started: '
+                         f'predicting at the plant rate, not through the {rate:g} Hz DAQ-rate chain')
+        self._build()
+
+    def _build(self, final=False):
+        """The predictor, once the mode shapes and the first measured record (its sample rate) are in
+        and it is known whether the records come from a DAQ: an ingest's /ingest/stats publisher is
+        discovered with its records publisher (same node), its latched stats come within a second.
+        final (the stream ended): with what is known."""
+        if self.predictor is not None or self.modes is None:
+            return
+        first = next((m for kind, m in self.backlog if kind == 'record' and math.isfinite(m.sample_rate_hz)
+                      and m.sample_rate_hz > 0), None)
+        if not final and (first is None or (self.daq_rate_hz is None
+                                            and self.node.count_publishers(topics.INGEST_STATS.name) > 0)):
+            return
+        msg, s, daq = self.modes, self.node.settings, None
         try:
-            self.predictor = RecordPredictor(s, msg.x_m, msg.y_m, msg.triangles, msg.shapes,
+            if self.daq_rate_hz is not None and first is not None:
+                fs = float(first.sample_rate_hz)
+                s = dataclasses.replace(s, sample_rate_hz=fs, bandwidth_hz=daq_bandwidth_hz(s.bandwidth_hz, fs))
+                daq = self.daq_rate_hz
+            self.predictor = RecordPredictor(s, msg.x_m, msg.y_m, msg.triangles, msg.shapes, daq_rate_hz=daq,
                                              settle_s=model_settle_s(msg.natural_frequencies_hz, msg.damping_ratios))
         except (ValueError, ZeroDivisionError) as exc:
-            self._refuse(f'mode shapes refused: {exc}')
+            self.modes = None
+            self._refuse(f'mode shapes refused (model vibrometer not built): {exc}')
             return
-        self.node.get_logger().info(f'model vibrometer: {self.predictor.settle_s:.3f} s of settling after a model gap')
+        chain = (f'the DAQ-rate chain at {daq:g} Hz (records at {s.sample_rate_hz:g} Hz, band {s.bandwidth_hz:g} Hz)'
+                 if daq else f'the filter at the plant rate (records at {s.sample_rate_hz:g} Hz)')
+        self.node.get_logger().info(f'model vibrometer: {chain}; {self.predictor.settle_s:.3f} s of settling '
+                                    f'after a model gap')
         backlog, self.backlog = self.backlog, []
         for kind, m in backlog:
             (self.on_state if kind == 'state' else self.on_measured)(m)
@@ -244,6 +289,8 @@ class FollowRecords:
     def on_state(self, msg):
         if self.predictor is None:
             self.backlog.append(('state', msg))
+            if len(self.backlog) > MAX_BACKLOG and self.backlog[0][0] == 'state':
+                del self.backlog[0]        # no measured record yet: keep the newest (a model gap)
             return
         try:
             if msg.n_modes != self.predictor.n_modes:
@@ -261,6 +308,7 @@ class FollowRecords:
     def on_measured(self, msg):
         if self.predictor is None:
             self.backlog.append(('record', msg))
+            self._build()
             return
         point = ScanPoint(int(msg.scan_point_index), msg.scan_point_id, float(msg.position.x), float(msg.position.y),
                           (float(msg.direction.x), float(msg.direction.y), float(msg.direction.z)))
@@ -281,6 +329,7 @@ class FollowRecords:
     def on_plant_status(self, msg):
         if msg.state != State.IDLE or not msg.reason.startswith('stream ended') or self.ended or self.acking:
             return
+        self._build(final=True)
         if self.predictor is not None:
             self._publish(self.predictor.end('the model stream ended'))
         self.acking = time.monotonic() + ACK_TIMEOUT_S   # _poll_acks: never blocks the executor

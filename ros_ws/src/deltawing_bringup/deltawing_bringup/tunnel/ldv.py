@@ -2,7 +2,9 @@
 
 The DAQ samples the LDV decoder's analog output far above the record rate; the records are made
 exactly as the emulated instrument makes them (vibrometer.instrument.Vibrometer: the anti-alias
-low-pass at the DAQ rate, the own 256 Hz clock, the scan schedule), with the measured velocity as
+low-pass at the DAQ rate with the band rule vibrometer.antialias.daq_bandwidth_hz, the own 256 Hz
+clock, the scan schedule; the twin's model vibrometer and rig calibrate predict them with the same
+rule and filter, antialias.DaqRateSampler), with the measured velocity as
 the one "mode" (mode value 1 at every scan point: the channel is the velocity wherever the head
 is) and the gust probe as the reference channel. Lost samples (NaN) are never fed: the run of
 samples after a loss is fed as the next stream piece, so the instrument invalidates the records
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vibrometer.antialias import daq_bandwidth_hz
 from vibrometer.config import load_config
 from vibrometer.instrument import InstrumentSettings, Vibrometer
 from vibrometer.scan import ScanPoint, ScanSchedule, points_from_xy
@@ -32,7 +35,7 @@ class LdvRecords:
         full_scale = abs(channel.full_scale_v * channel.scale * channel.si_factor)
         self.settings = InstrumentSettings(
             sample_rate_hz=records['sample_rate_hz'], samples_per_record=dwell,
-            bandwidth_hz=min(inst['bandwidth_hz'], 0.45 * records['sample_rate_hz']),
+            bandwidth_hz=daq_bandwidth_hz(inst['bandwidth_hz'], records['sample_rate_hz']),
             ripple_db=inst['ripple_db'], attenuation_db=inst['attenuation_db'],
             velocity_range_mps=max(full_scale, 1e-12), noise_std_mps=0.0, dropout_probability=0.0,
             invalid_dropout_fraction=inst['invalid_dropout_fraction'], seed=0)
