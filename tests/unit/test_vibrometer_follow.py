@@ -229,3 +229,28 @@ def test_daq_rate_chain_predicts_the_ingests_ldv_records():
     assert _gap(recs, out, 'reference_angle_rad') < 1e-3
     recs, out = _ldv_and_model(None)
     assert _gap(recs, out, 'velocity_mps') > 1e-2
+
+
+def test_streamed_daq_chain_is_the_whole_stream_spline_whatever_the_chunking():
+    """Reference: scipy CubicSpline through all the plant's steps (and the rest node before them) at the
+    DAQ instants, then AntiAliasSampler at the DAQ rate in one push (rig calibrate's former LDV model).
+    antialias.DaqRateSampler fed random chunks, then flush(): the same samples to 1e-6 of the peak."""
+    from scipy.interpolate import CubicSpline
+    from vibrometer.antialias import AntiAliasSampler, DaqRateSampler
+    q_dot, gust = wing_state()
+    x = np.column_stack([q_dot, gust])[:int(4.0 / DT)]
+    t = (np.arange(x.shape[0]) + 1) * DT
+    fd = 2560.0
+    k = np.arange(int(np.ceil(t[0] * fd)), int(np.floor(t[-1] * fd)) + 1)
+    daq = CubicSpline(np.r_[0.0, t], np.vstack([np.zeros((1, 4)), x]), axis=0)(k / fd)
+    ref_idx, ref = AntiAliasSampler(4).push(int(k[0]), k[0] / fd, 1 / fd, daq)
+    s, got, n = DaqRateSampler(4, fd), [], 0
+    rng = np.random.default_rng(4)
+    while n < x.shape[0]:
+        m = int(rng.integers(1, 120))
+        got.append(s.push(n, t[n], DT, x[n:n + m]))
+        n += m
+    got.append(s.flush())
+    idx, vals = np.concatenate([g[0] for g in got]), np.concatenate([g[1] for g in got])
+    np.testing.assert_array_equal(idx, ref_idx)
+    assert np.max(np.abs(vals - ref)) < 1e-6 * np.max(np.abs(ref))

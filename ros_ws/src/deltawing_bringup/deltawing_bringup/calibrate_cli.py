@@ -27,8 +27,7 @@ package: delta_wing_sim does not depend on it, deltawing_bringup depends on both
   velocity sampled by the DAQ at its rate (the /gust rate) and cut into records by the same
   library sampler at the DAQ rate: the model's plate-normal velocity at each record's point
   through the library's DAQ-rate chain, vibrometer.antialias.DaqRateSampler, the one the twin's
-  model vibrometer uses (cubic interpolation through the plant's steps at the DAQ instants
-  k / fs_daq, low-passed at the DAQ rate with the band ldv.py uses, antialias.daq_bandwidth_hz:
+  model vibrometer uses (a cubic spline through the plant's steps at the DAQ instants k / fs_daq, low-passed at the DAQ rate with the band ldv.py uses, antialias.daq_bandwidth_hz:
   min(vibrometer.yaml bandwidth, 0.45 x record rate), sampled on the record clock), times d_z: the component along the beam, which the LDV measures and ldv.py
   passes through unscaled. One filter
   per scan point, run over the whole stream: a multi-point schedule's filter transients at the
@@ -195,7 +194,8 @@ def ldv_instrument(records, settings, daq_rate_hz):
         ok = np.isfinite(rows).all(axis=1)
         n_ok = int(np.argmin(ok)) if not ok.all() else rows.shape[0]
         sampler = DaqRateSampler(len(keys), daq_rate_hz, fs, bandwidth, settings.ripple_db, settings.attenuation_db)
-        idx, vals = sampler.push(0, t_first_s, dt_s, rows[:n_ok])
+        pieces = [sampler.push(0, t_first_s, dt_s, rows[:n_ok]), sampler.flush()]
+        idx, vals = np.concatenate([p[0] for p in pieces]), np.concatenate([p[1] for p in pieces])
         out = []
         for r, c, p in zip(records, col, pts):
             j = int(r.first_sample_index) + np.arange(len(r.velocity_mps))

@@ -184,13 +184,19 @@ def daq_bandwidth_hz(bandwidth_hz: float, record_rate_hz: float) -> float:
 
 class DaqRateSampler:
     """The plant's steps made into records as the tunnel's DAQ and ingest make them: the channels
-    interpolated at the DAQ instants k / daq_rate_hz (4-point Lagrange, cubic, through the plant's
-    steps; the plant at rest before its first step, as AntiAliasSampler assumes), then the
-    AntiAliasSampler at the DAQ rate (the filter and the record clock tunnel/ldv.py runs on the
-    DAQ samples). Same push / reset / next_sample interface as AntiAliasSampler.
+    interpolated at the DAQ instants k / daq_rate_hz by a cubic spline through the plant's steps
+    (scipy CubicSpline, not-a-knot, the DAQ stream emulator's interpolation, tunnel/emulator.py;
+    the plant at rest one step before its first, as AntiAliasSampler assumes), then the
+    AntiAliasSampler at the DAQ rate (the filter and the record clock tunnel/ldv.py runs on the DAQ
+    samples). Same push / reset / next_sample interface as AntiAliasSampler.
 
-    Interpolation error of a tone at f: (2 pi f dt)^4 * 0.5625 / 24 of its amplitude (Lagrange
-    remainder, dt the plant step): 1.5e-5 at 20 Hz, 6e-4 at 50 Hz for the 787 Hz plant (20 m/s)."""
+    Streamed: a DAQ instant is computed once LOOKAHEAD plant steps follow it, on a spline through
+    LOOKAHEAD steps either side; a spline's dependence on a node n steps away falls as
+    (2 - sqrt 3)^n = 0.27^n, so this is the spline through the whole stream to 2e-6 of the signal
+    (0.27^10), whatever the chunking. flush() computes the rest at the stream's end. Interpolation
+    error of a tone at f: ~ (2 pi f dt)^4 / 384 (3e-5 at 40 Hz from the 787 Hz plant)."""
+
+    LOOKAHEAD = 10
 
     def __init__(self, n_channels: int, daq_rate_hz: float, sample_rate_hz: float = 256.0,
                  bandwidth_hz: float = 100.0, ripple_db: float = 0.001, attenuation_db: float = 80.0):
@@ -211,7 +217,7 @@ class DaqRateSampler:
         self.inner.reset(next_sample)
         self._seg: Optional[Tuple[int, float, float]] = None
         self._next_step: Optional[int] = None
-        self._tail_t, self._tail_y = np.zeros(0), np.zeros((0, self.n_channels))
+        self._t, self._y = np.zeros(0), np.zeros((0, self.n_channels))
         self._next_daq: Optional[int] = None
 
     def push(self, first_step_index: int, t_first_s: float, dt_s: float,
@@ -226,33 +232,39 @@ class DaqRateSampler:
         if self._next_step is not None and first_step_index != self._next_step:
             raise ValueError(f"plant input is not contiguous: expected step {self._next_step}, "
                              f"got {first_step_index} (use reset() after a gap)")
-        fd = self.daq_rate_hz
         if self._seg is None:
-            self._tail_t = np.array([t_first_s - dt_s])          # at rest before the first step
-            self._tail_y = np.zeros((1, self.n_channels))
-            self._next_daq = math.ceil(t_first_s * fd - 1e-9)
+            self._t = np.array([t_first_s - dt_s])          # at rest before the first step
+            self._y = np.zeros((1, self.n_channels))
+            self._next_daq = math.ceil(t_first_s * self.daq_rate_hz - 1e-9)
         if self._seg is None or abs(dt_s - self._seg[2]) > 1e-12 * self._seg[2]:
             self._seg = (int(first_step_index), float(t_first_s), float(dt_s))
         self._next_step = int(first_step_index) + x.shape[0]
-        empty = np.zeros(0, dtype=np.int64), np.zeros((0, self.n_channels))
-        if x.shape[0] == 0:
-            return empty
-        n0, t0, dt = self._seg
-        t_all = np.concatenate([self._tail_t, t0 + (np.arange(first_step_index, self._next_step) - n0) * dt])
-        y_all = np.concatenate([self._tail_y, x])
-        keep = min(3, t_all.size)
-        tail = t_all[-keep:], y_all[-keep:]
-        # DAQ instants whose stencil (j-1 .. j+2) is inside t_all, j the step at or before them
-        k = np.arange(self._next_daq, math.floor(t_all[-2] * fd) + 1 if t_all.size >= 2 else self._next_daq,
-                      dtype=np.int64)
-        tau = k / fd
-        j = np.searchsorted(t_all, tau, side='right') - 1
-        ok = (j >= 1) & (j + 2 < t_all.size)
-        k, tau, j = k[ok], tau[ok], j[ok]
-        self._tail_t, self._tail_y = tail
+        if x.shape[0]:
+            n0, t0, dt = self._seg
+            self._t = np.concatenate([self._t, t0 + (np.arange(first_step_index, self._next_step) - n0) * dt])
+            self._y = np.concatenate([self._y, x])
+        return self._emit(self.LOOKAHEAD)
+
+    def flush(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The stream ended: the DAQ instants up to its last step (the spline's not-a-knot end)."""
+        return self._emit(0) if self._seg is not None else self._empty()
+
+    def _empty(self):
+        return np.zeros(0, dtype=np.int64), np.zeros((0, self.n_channels))
+
+    def _emit(self, lookahead):
+        from scipy.interpolate import CubicSpline
+        fd, L, t = self.daq_rate_hz, self.LOOKAHEAD, self._t
+        if t.size < 4 or t.size - 1 - lookahead < 0:
+            return self._empty()
+        t_hi = t[t.size - 1 - lookahead]
+        k = np.arange(self._next_daq, math.floor(t_hi * fd + 1e-9) + 1, dtype=np.int64)
+        k = k[k / fd <= t_hi]
         if not k.size:
-            return empty
-        stencil = j[:, None] + np.arange(-1, 3)[None, :]
-        daq = _lagrange4(t_all[stencil], y_all[stencil], tau)
+            return self._empty()
+        lo = max(0, int(np.searchsorted(t, k[0] / fd, side='right')) - 1 - L)
+        daq = CubicSpline(t[lo:], self._y[lo:], axis=0)(k / fd)
         self._next_daq = int(k[-1]) + 1
+        keep = max(0, int(np.searchsorted(t, self._next_daq / fd, side='right')) - 1 - L)
+        self._t, self._y = t[keep:], self._y[keep:]
         return self.inner.push(int(k[0]), k[0] / fd, 1.0 / fd, daq)
