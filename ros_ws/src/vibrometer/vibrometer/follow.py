@@ -6,7 +6,9 @@ step, WingStateChunk fields) and the measured records (VibrometerRecord: point, 
 rate, first sample index, length). The wing state goes through the instrument's own anti-alias
 sampler (antialias.AntiAliasSampler, the filter and the cubic sampling on the instrument clock the
 emulated vibrometer and the ingest's LDV records use: instrument.Vibrometer), channel by channel:
-the modal velocities and the gust angle. For a measured record at point P with beam direction d,
+the modal velocities and the gust angle; at the plant rate for the emulated vibrometer's records,
+through the DAQ-rate chain (antialias.DaqRateSampler, band antialias.daq_bandwidth_hz) when the
+records come from a tunnel DAQ (daq_rate_hz given: tunnel/ldv.py makes them that way). For a measured record at point P with beam direction d,
 the predicted velocity at its sample j (stream time j / fs, the measured record's own clock: the
 ingest stamps the DAQ's sample k at k / fs_daq and the record's sample j at j / fs) is
 sum_k filtered(q_dot_k)(j / fs) W_k(P) d_z, exactly what instrument.Vibrometer computes there,
