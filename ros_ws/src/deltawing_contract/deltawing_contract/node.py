@@ -1,4 +1,6 @@
 """The ROS side every rig node shares: its parameters declared from parameters.py, and main()."""
+import faulthandler
+import signal
 import sys
 
 import rclpy
@@ -33,6 +35,9 @@ def run_node(node_class, args=None, prog=None) -> int:
     A node that cannot start with its parameters or configuration (ValueError, ParameterError,
     OSError) prints one line and exits 2, without a traceback: the launcher shows that line."""
     die_with_parent()
+    # a node that hangs can be asked where: SIGUSR1 dumps every thread's stack to stderr (its log);
+    # the launcher does so before it kills a node that does not stop
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args)
     node = None
     try:

@@ -79,7 +79,13 @@ class NodeProcess:
         try:
             return self.proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            os.killpg(self.proc.pid, signal.SIGKILL)
+            try:   # where it hangs: every node dumps its threads' stacks to its log on SIGUSR1 (run_node)
+                os.killpg(self.proc.pid, signal.SIGUSR1)
+                self.proc.wait(timeout=1.0)
+            except (subprocess.TimeoutExpired, ProcessLookupError):
+                pass
+            if self.proc.poll() is None:
+                os.killpg(self.proc.pid, signal.SIGKILL)
             return self.proc.wait()
 
 
@@ -226,7 +232,10 @@ class Launcher:
             say(f'FAILED: {reason}; what it wrote so far is in {self.record}')
         return reason
 
-    def shutdown(self):
+    def shutdown(self, finished=()):
+        """Stop every process. finished: nodes whose last status said their stream had ended (all
+        they made was out and acknowledged): one that then does not exit within GRACE_S is killed
+        and named, with where it hung, but the run it completed is not failed for it."""
         self._stop = True
         if self.recorder is not None or any(n.spec.name == 'rerun_bridge' for n in self.nodes):
             time.sleep(DRAIN_S)  # a reliable writer's unacknowledged samples die with its process
@@ -234,7 +243,11 @@ class Launcher:
             n.interrupt()
         for n in reversed(self.nodes):
             code = n.wait_or_kill(GRACE_S)
-            if code not in CLEAN_EXITS and n.spec.name not in self.failed:
+            if code not in CLEAN_EXITS and n.spec.name in finished:
+                say(f'warning: {n.spec.name} had ended its stream but did not exit within {GRACE_S:g} s of the '
+                    f'stop (code {code}): killed; nothing it made is lost. Where it hung, from {n.log_path}:\n'
+                    f'{n.tail(25)}')
+            elif code not in CLEAN_EXITS and n.spec.name not in self.failed:
                 self.failed.append(n.spec.name)
                 say(f'FAILED: {n.spec.name} did not stop cleanly (code {code}); log {n.log_path}')
         self.check_processes()
@@ -295,9 +308,10 @@ class Launcher:
             else:
                 reason = f'{self.signal_name or "signal"} received'
         finally:
+            finished = supervisor.stream_ended()
             supervisor.close()
             say(f'stopping: {reason}')
-            self.shutdown()
+            self.shutdown(finished)
         if self.failed:
             say(f'run failed: {", ".join(self.failed)}')
             return 1

@@ -151,6 +151,10 @@ class Supervisor:
             return
         self.calls.append((action.action, client.call_async(req)))
 
+    def stream_ended(self) -> set:
+        """Nodes whose last status is IDLE 'stream ended...' (their stream is out and acknowledged)."""
+        return {n for n, st in self.status.items() if st.state == State.IDLE and st.reason.startswith('stream ended')}
+
     def problem(self):
         """Why the run cannot go on ('' if it can): a node reports FAULT, or another run shares the domain."""
         faulted = [n for n in self.watched if n in self.status and self.status[n].state == State.FAULT]
