@@ -73,6 +73,19 @@ def _lagrange4(t_nodes: np.ndarray, y_nodes: np.ndarray, tau: np.ndarray) -> np.
     return out
 
 
+
+def _checked_steps(x, n_channels: int, dt_s: float, first_step_index: int, next_step) -> np.ndarray:
+    """x as (n_steps, n_channels) floats; ValueError for a wrong shape, a bad dt or a gap before it."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 2 or x.shape[1] != n_channels:
+        raise ValueError(f"expected input of shape (n_steps, {n_channels}), got {x.shape}")
+    if not (dt_s > 0 and math.isfinite(dt_s)):
+        raise ValueError(f"plant dt must be positive and finite, got {dt_s}")
+    if next_step is not None and first_step_index != next_step:
+        raise ValueError(f"plant input is not contiguous: expected step {next_step}, "
+                         f"got {first_step_index} (use reset() after a gap)")
+    return x
+
 class AntiAliasSampler:
     """Stream of plant-rate channels in, instrument-clock samples out (filtered, interpolated)."""
 
@@ -114,14 +127,7 @@ class AntiAliasSampler:
              x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Feed plant steps first_step_index .. + len(x) - 1 (x: (n_steps, n_channels)); returns
         (instrument sample indices (m,), values (m, n_channels)) that became computable."""
-        x = np.asarray(x, dtype=float)
-        if x.ndim != 2 or x.shape[1] != self.n_channels:
-            raise ValueError(f"expected input of shape (n_steps, {self.n_channels}), got {x.shape}")
-        if not (dt_s > 0 and math.isfinite(dt_s)):
-            raise ValueError(f"plant dt must be positive and finite, got {dt_s}")
-        if self._next_step is not None and first_step_index != self._next_step:
-            raise ValueError(f"plant input is not contiguous: expected step {self._next_step}, "
-                             f"got {first_step_index} (use reset() after a gap)")
+        x = _checked_steps(x, self.n_channels, dt_s, first_step_index, self._next_step)
         first = self._seg is None
         if first or abs(dt_s - self._seg[2]) > 1e-12 * self._seg[2]:
             if first:
@@ -224,14 +230,7 @@ class DaqRateSampler:
              x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Plant steps first_step_index .. (x: (n_steps, n_channels), step n at t_first_s +
         (n - first_step_index) dt_s) in; the record samples (indices, values) that became computable."""
-        x = np.asarray(x, dtype=float)
-        if x.ndim != 2 or x.shape[1] != self.n_channels:
-            raise ValueError(f"expected input of shape (n_steps, {self.n_channels}), got {x.shape}")
-        if not (dt_s > 0 and math.isfinite(dt_s)):
-            raise ValueError(f"plant dt must be positive and finite, got {dt_s}")
-        if self._next_step is not None and first_step_index != self._next_step:
-            raise ValueError(f"plant input is not contiguous: expected step {self._next_step}, "
-                             f"got {first_step_index} (use reset() after a gap)")
+        x = _checked_steps(x, self.n_channels, dt_s, first_step_index, self._next_step)
         if self._seg is None:
             self._t = np.array([t_first_s - dt_s])          # at rest before the first step
             self._y = np.zeros((1, self.n_channels))
