@@ -77,17 +77,20 @@ def _spectra_png(a, out_dir):
     return 'spectra.png'
 
 
-def _model_sections(bag, out_dir, summary) -> list:
+def _model_sections(bag, out_dir, summary, held) -> list:
     """The digital twin's and the flutter-margin monitor's parts of summary.json (docs/twin.md): only
-    for bags that hold them (model records beside measured ones; a stepped-airspeed run with records)."""
+    for bags that hold them (model records beside measured ones; a stepped-airspeed run with records).
+    held: the bag's topics (read_run's), so a bag without them is not read again."""
+    from deltawing_contract import topics
     from .twin.flutter_report import flutter_margin_summary, write_flutter_margin_png
     from .twin.report import twin_report
     figs = []
-    twin = twin_report(bag, out_dir)
+    twin = twin_report(bag, out_dir) if topics.MODEL_RECORDS.name in held else None
     if twin is not None:
         summary['twin'] = twin
         figs += [os.path.basename(twin['figure'])] if twin.get('figure') else []
-    fm = flutter_margin_summary(bag)
+    records_and_gust = {topics.VIBROMETER_RECORDS.name, topics.GUST.name} <= set(held)
+    fm = flutter_margin_summary(bag) if records_and_gust else None
     if fm is not None:
         summary['flutter_margin'] = fm
         png = write_flutter_margin_png(fm, out_dir)
@@ -145,7 +148,7 @@ def make_report(bag, out_dir, ods_hz=None):
         th['gust_frequency_hz'] = f_gust
         summary['ods_theory'] = th
         figs.append(theory.figure(th, out_dir).name)
-    figs += _model_sections(bag, out_dir, summary)
+    figs += _model_sections(bag, out_dir, summary, run['holds'])
     summary['figures'] = figs + [m[0] for m in made if m]
     from .compare.metrics import jsonable
     summary = jsonable(summary)
