@@ -58,6 +58,13 @@ BAD = [
     ('bag2rrd {file} --serve --bind 10.255.255.1', '--bind'),   # not an address of this machine
     ('bag2rrd {file} --serve --bind localhost:80', '--bind'),
     ('dashboard --bind abc', '--bind'),
+    ('flutter --load-point middle', '--load-point'),
+    ('calibrate {file} --params dampin_ratio', 'dampin_ratio'),
+    ('calibrate {file} --params damping_ratio', 'not an MCAP file'),
+    ('calibrate {file} --params damping_ratio --vibrometer-config /no/such.yaml', '--vibrometer-config'),
+    ('calibrate {file} --params damping_ratio --airspeed -3', '--airspeed'),
+    ('calibrate {file} --params damping_ratio --out {tmp}/o.txt', '--out'),
+    ('calibrate {file} --params damping_ratio --bin-hz 0', '--bin-hz'),
     ('dashboard --domain-id abc', '--domain-id'),
     ('dashboard --domain-id 500', '--domain-id'),
     ('dashboard --mesh-fps 0', '--mesh-fps'),

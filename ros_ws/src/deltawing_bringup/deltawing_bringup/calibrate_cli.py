@@ -245,22 +245,23 @@ def add_arguments(parser) -> None:
     parser.add_argument('bag', type=T.existing_path, help='a rig bag directory (rig launch --record, rig import, '
                                                           'rig ingest): /gust and /vibrometer/records or /wing_state')
     parser.add_argument('--params', default='damping_ratio,stiffening_scale,gust_gain',
-                        help='comma-separated plant.yaml keys to fit: ' + ', '.join(PARAMETERS))
+                        help='comma-separated plant.yaml keys to fit, of ' + ', '.join(PARAMETERS) + '')
     common.add_config_arguments(parser)
-    parser.add_argument('--vibrometer-config', default=None, metavar='FILE',
+    parser.add_argument('--vibrometer-config', default=None, metavar='FILE', type=T.existing_file,
                         help='the vibrometer.yaml the records were made with: clock and anti-alias filter of '
                              'the instrument model (default: the shipped vibrometer/config/vibrometer.yaml)')
-    parser.add_argument('--airspeed', type=float, default=None, metavar='M_S',
+    parser.add_argument('--airspeed', type=T.float_in('m/s', minimum=0.0, exclusive=True, maximum=60.0, name='--airspeed'),
+                        default=None, metavar='M_S',
                         help='airspeed U [m/s] (default: the bag\'s /gust airspeed_mps)')
-    parser.add_argument('--bin-hz', type=float, default=0.5, metavar='HZ',
-                        help='width of the gust-frequency bins of the rms feature [Hz]')
+    parser.add_argument('--bin-hz', type=T.float_in('Hz', minimum=0.0, exclusive=True, name='--bin-hz'), default=0.5,
+                        metavar='HZ', help='width of the gust-frequency bins of the rms feature [Hz]')
     parser.add_argument('--band', default='1,', metavar='LO,HI',
-                        help='gust-frequency band fitted [Hz] (empty HI: the highest gust frequency)')
+                        help='gust-frequency band fitted [Hz] (from LO to HI; empty HI: the highest gust frequency)')
     parser.add_argument('--min-level', type=float, default=0.05, metavar='FRACTION',
                         help='bins whose measured rms is below this fraction of the largest are not fitted [1]')
     parser.add_argument('--confidence', type=float, default=0.95, metavar='P',
                         help='level of the confidence intervals [1]')
-    parser.add_argument('--out', default=None, metavar='FILE',
+    parser.add_argument('--out', default=None, metavar='FILE', type=T.output_file('.yaml', name='--out'),
                         help='plant.yaml overlay written with the fitted values (default: DIR/calibrated_plant.yaml '
                              'with --plot DIR, else ./calibrated_plant.yaml)')
     parser.add_argument('--json', action='store_true', help='print one JSON object on stdout (no progress bar)')
@@ -283,6 +284,8 @@ def run(args) -> int:
     from delta_wing_sim.analyses import common
     from delta_wing_sim.analyses.calibrate import CalibrationError, Calibrator, overlay_yaml, parse_params, plot
     from deltawing_contract.settings import SettingsError
+
+    from .bag.reader import BagError
     try:
         names = parse_params(args.params)
         band = _band(args.band)
@@ -294,7 +297,7 @@ def run(args) -> int:
                          min_level=args.min_level)
         with common.progress(args, 'calibrate (plant runs)', 60) as tick:
             result = cal.fit(names, progress=tick, confidence=args.confidence)
-    except (CalibrationError, SettingsError) as exc:
+    except (CalibrationError, SettingsError, BagError) as exc:   # a bag that is not one: one line too
         print(f'rig calibrate: {exc}', file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else (Path(args.plot) if args.plot else Path('.')) / 'calibrated_plant.yaml'
