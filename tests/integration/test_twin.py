@@ -32,7 +32,10 @@ def tunnel_bag(tmp_path_factory):
 def _twin(tmp_path, tunnel_bag, *sets, timeout=150):
     port = str(56600 + os.getpid() % 300)
     bag = str(tmp_path / 'twin')
+    # max_lag_s 10: the follower's lag resync is the unit tests' (test_follower.py); here a loaded test
+    # machine (two workers) must not make it drop the start of a 4x-real-time stream
     args = ['launch', SCENARIO, '--set', f'daq_sim.bag={tunnel_bag}', '--set', 'daq_sim.rate=4',
+            '--set', 'delta_wing_sim.max_lag_s=10.0',
             '--set', f'daq_sim.port={port}', '--set', f'ingest.port={port}', '--record', bag]
     for s in sets:
         args += ['--set', s]

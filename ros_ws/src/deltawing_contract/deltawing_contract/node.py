@@ -57,10 +57,35 @@ def run_node(node_class, args=None, prog=None) -> int:
         if rclpy.ok():
             raise
     finally:
+        _bounded_teardown(node)
+    return 0
+
+
+#: The node's teardown (destroy_node, rclpy shutdown) may take this long [s]; seen in full test runs:
+#: a node whose stream had ended hung in rclpy's destroy_node (Node.destroy_when_not_in_use) for
+#: more than the launcher's 10 s grace while its peers stopped at the same moment. Everything it
+#: published was out and acknowledged by then, so it says where it hung and exits.
+TEARDOWN_S = 5.0
+
+
+def _bounded_teardown(node) -> None:
+    import os
+    import threading
+
+    def overdue():
+        print(f'teardown took more than {TEARDOWN_S:g} s (rclpy/DDS): exiting without it; where it hung:',
+              file=sys.stderr, flush=True)
+        faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+        os._exit(0)
+    watchdog = threading.Timer(TEARDOWN_S, overdue)
+    watchdog.daemon = True
+    watchdog.start()
+    try:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    finally:
+        watchdog.cancel()
 
 
 def main_of(node_class):

@@ -243,6 +243,7 @@ class Launcher:
             n.interrupt()
         for n in reversed(self.nodes):
             code = n.wait_or_kill(GRACE_S)
+            n.reported = n.reported or code not in CLEAN_EXITS   # said here, once (not again by check_processes)
             if code not in CLEAN_EXITS and n.spec.name in finished:
                 say(f'warning: {n.spec.name} had ended its stream but did not exit within {GRACE_S:g} s of the '
                     f'stop (code {code}): killed; nothing it made is lost. Where it hung, from {n.log_path}:\n'
