@@ -76,6 +76,12 @@ def _bounded_teardown(node) -> None:
         print(f'teardown took more than {TEARDOWN_S:g} s (rclpy/DDS): exiting without it; where it hung:',
               file=sys.stderr, flush=True)
         faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+        sys.stdout.flush()
+        try:   # what ROS's C logging still holds in stdio buffers must reach the log: os._exit skips it
+            import ctypes
+            ctypes.CDLL(None).fflush(None)
+        except (OSError, AttributeError):
+            pass
         os._exit(0)
     watchdog = threading.Timer(TEARDOWN_S, overdue)
     watchdog.daemon = True
