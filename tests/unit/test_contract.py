@@ -1,5 +1,8 @@
 """deltawing_contract: the graph contract written once (constants checked against the generated
 messages, parameter tables against the nodes' own expectations, stamps against integer ns)."""
+import ast
+from pathlib import Path
+
 import pytest
 from delta_wing_msgs.msg import RigStatus, VibrometerRecord
 
@@ -88,3 +91,53 @@ def test_the_launcher_validates_every_node_type_it_has_a_table_for():
     from deltawing_bringup.launch.scenario import NODE_MODULES
     from deltawing_bringup.launch.validate import CHECKS
     assert set(CHECKS) == set(parameters.NODES) == set(NODE_MODULES)
+
+
+# --- the node files hold no contract literals of their own (issue 13) -----------------------------
+SRC = Path(__file__).resolve().parents[2] / 'ros_ws' / 'src'
+QOS_NAMES = {'QoSProfile', 'ReliabilityPolicy', 'DurabilityPolicy', 'HistoryPolicy', 'LivelinessPolicy'}
+MESSAGES_WITH_CONSTANTS = {'RigStatus', 'VibrometerRecord', 'ScanPointResult', 'IngestStatus'}
+TIME_CONSTANTS = {1e9, 1e-9, 10**9}
+
+
+def _node_files():
+    """Every module outside the contract package that defines an rclpy Node subclass."""
+    for path in sorted(SRC.glob('*/*/**/*.py')):
+        if 'deltawing_contract' in path.parts or 'test' in path.parts:
+            continue
+        tree = ast.parse(path.read_text(), str(path))
+        if any(isinstance(n, ast.ClassDef) and any(getattr(b, 'id', getattr(b, 'attr', None)) == 'Node'
+                                                     for b in n.bases) for n in ast.walk(tree)):
+            yield path, tree
+
+
+def _docstrings(tree):
+    return {id(n.body[0].value) for n in ast.walk(tree)
+            if isinstance(n, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+            and n.body and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+
+
+def test_node_files_hold_no_qos_stamp_status_or_topic_literals():
+    """Independent check of the contract's rule by reading the source (ast): QoS is built only in
+    deltawing_contract.qos, seconds <-> stamps only in stamps, states and record statuses only in
+    status, topic names only in topics."""
+    files = list(_node_files())
+    names = {p.name for p, _ in files}
+    assert {'node.py', 'recorder.py', 'replay_node.py', 'ingest_node.py', 'daq_sim.py'} <= names, names
+    found = []
+    for path, tree in files:
+        docs = _docstrings(tree)
+        for n in ast.walk(tree):
+            where = f'{path.relative_to(SRC)}:{getattr(n, "lineno", "?")}'
+            if isinstance(n, ast.Name) and n.id in QOS_NAMES or isinstance(n, ast.alias) and n.name in QOS_NAMES:
+                found.append(f'{where}: QoS {getattr(n, "id", None) or n.name}')
+            elif isinstance(n, ast.Attribute) and getattr(n.value, 'id', None) in MESSAGES_WITH_CONSTANTS \
+                    and n.attr.isupper():
+                found.append(f'{where}: status constant {n.attr}')
+            elif isinstance(n, ast.Constant) and id(n) not in docs:
+                v = n.value
+                if isinstance(v, (int, float)) and not isinstance(v, bool) and v in TIME_CONSTANTS:
+                    found.append(f'{where}: time constant {v!r}')
+                elif isinstance(v, str) and v.startswith('/') and len(v) > 1:
+                    found.append(f'{where}: topic literal {v!r}')
+    assert not found, '\n'.join(found)

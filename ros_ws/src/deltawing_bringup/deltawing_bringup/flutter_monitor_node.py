@@ -23,7 +23,7 @@ from deltawing_contract import qos, topics
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import float_array, seconds, split
-from deltawing_contract.status import State
+from deltawing_contract.status import RecordStatus, State
 from rclpy.node import Node
 
 from .twin.flutter_margin import FlutterMonitor
@@ -108,7 +108,7 @@ class FlutterMonitorNode(Node):
                 self._check_end()
 
     def _on_record(self, msg):
-        if msg.status != VibrometerRecord.STATUS_VALID:
+        if msg.status != RecordStatus.VALID:
             return
         t0 = seconds(msg.header.stamp)
         why = self.monitor.add_record(t0, msg.first_sample_index, msg.sample_rate_hz, msg.velocity_mps,

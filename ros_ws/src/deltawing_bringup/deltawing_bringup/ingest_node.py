@@ -176,7 +176,7 @@ class IngestNode(Node):
         if not self.gate.is_open(self._readers()):
             if self.held and now - self.t_start > GATE_TIMEOUT_S and self.status.state != State.FAULT:
                 self.status.set(State.FAULT, f'data arrive but nothing goes out after {GATE_TIMEOUT_S:g} s: start gate '
-                                             f'{self.gate.waiting_reason(self._readers(), "/gust and /vibrometer/records")}')
+                                             f'{self.gate.waiting_reason(self._readers(), f"{topics.GUST.name} and {topics.VIBROMETER_RECORDS.name}")}')
             return
         for first, volts in self.held:
             self._publish(*self.core.feed(first, volts))

@@ -15,60 +15,27 @@ import struct
 import time
 
 import rclpy
-from rclpy.duration import Infinite
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
+from deltawing_contract import qos, topics
+from deltawing_contract.stamps import NS_PER_S
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.lifetime import die_with_parent
 
 from .bag.writer import BagWriter
 
-DEFAULT_EXCLUDES = ('/rosout', '/parameter_events')
-CLOCK_TOPIC = '/clock'
+DEFAULT_EXCLUDES = topics.ROS_SYSTEM_TOPICS
+CLOCK_TOPIC = topics.CLOCK.name
 
 
 def clock_ns(cdr: bytes) -> int:
     """The time of a serialized rosgraph_msgs/Clock (CDR: 4-byte encapsulation, int32 sec, uint32 nanosec)."""
     order = '<' if cdr[1] & 1 else '>'
     sec, nanosec = struct.unpack_from(order + 'iI', cdr, 4)
-    return sec * 1_000_000_000 + nanosec
-_INF = (2147483647, 4294967295)  # rosbag2's spelling of an infinite duration
-
-
-def _duration(d):
-    ns = d.nanoseconds
-    if d == Infinite or ns >= 0x7FFFFFFFFFFFFFFF:
-        return {'sec': _INF[0], 'nsec': _INF[1]}
-    return {'sec': ns // 1_000_000_000, 'nsec': ns % 1_000_000_000}
-
-
-def qos_dict(q) -> dict:
-    """rclpy QoSProfile -> rosbag2 metadata v9 QoS dict."""
-    names = {'history': {1: 'keep_last', 2: 'keep_all'}, 'reliability': {1: 'reliable', 2: 'best_effort'},
-             'durability': {1: 'transient_local', 2: 'volatile'}, 'liveliness': {1: 'automatic', 3: 'manual_by_topic'}}
-    return {'history': names['history'].get(int(q.history), 'unknown'), 'depth': int(q.depth),
-            'reliability': names['reliability'].get(int(q.reliability), 'unknown'),
-            'durability': names['durability'].get(int(q.durability), 'unknown'),
-            'deadline': _duration(q.deadline), 'lifespan': _duration(q.lifespan),
-            'liveliness': names['liveliness'].get(int(q.liveliness), 'unknown'),
-            'liveliness_lease_duration': _duration(q.liveliness_lease_duration),
-            'avoid_ros_namespace_conventions': bool(q.avoid_ros_namespace_conventions)}
-
-
-def subscription_qos(offered) -> QoSProfile:
-    """Reliable/transient-local only if every publisher offers it (else we could not match all)."""
-    reliable = bool(offered) and all(int(q.reliability) == int(ReliabilityPolicy.RELIABLE) for q in offered)
-    latched = bool(offered) and all(int(q.durability) == int(DurabilityPolicy.TRANSIENT_LOCAL) for q in offered)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST, depth=1000,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
+    return sec * NS_PER_S + nanosec
 class TopicFilter:
     """Which topics to record: explicit names, all, or a regex; minus excludes (names or regex)."""
 
@@ -119,7 +86,7 @@ class Recorder(Node):
             offered = [i.qos_profile for i in infos]
             try:
                 cls = message_class(msgtype)
-                self.writer.add_topic(name, msgtype, [qos_dict(q) for q in offered],
+                self.writer.add_topic(name, msgtype, [qos.to_metadata(q) for q in offered],
                                       str(infos[0].topic_type_hash))
             except (ImportError, AttributeError, KeyError, ValueError) as exc:
                 self.get_logger().error(f'cannot record {name} [{msgtype}]: {exc}')
@@ -127,7 +94,7 @@ class Recorder(Node):
                 continue
             self._subs[name] = self.create_subscription(
                 cls, name, lambda data, info, t=name: self._on_message(t, data, info),
-                subscription_qos(offered), raw=True)
+                qos.matching(offered), raw=True)
             self.get_logger().info(f'recording {name} [{msgtype}]')
 
     def _on_message(self, topic, data, info):

@@ -13,12 +13,11 @@ from deltawing_contract.gate import StartGate
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters
 from deltawing_contract.reporter import StatusReporter
-from deltawing_contract.stamps import stamp_ns
+from deltawing_contract.stamps import NS_PER_S, stamp_ns
 from deltawing_contract.status import State
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -26,14 +25,6 @@ from .bag.contents import load
 from .bag.playlist import schedule, topic_qos
 
 END_ACK_S = 10.0   # at the end of the bag: how long reliable readers get to acknowledge everything
-
-
-def recorded_qos(offered) -> QoSProfile:
-    """The publisher profile a topic was recorded with (its offered QoS in the bag's metadata)."""
-    q = topic_qos(offered)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=q.depth,
-                      reliability=ReliabilityPolicy.RELIABLE if q.reliable else ReliabilityPolicy.BEST_EFFORT,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if q.transient_local else DurabilityPolicy.VOLATILE)
 
 
 class ReplayNode(Node):
@@ -50,8 +41,9 @@ class ReplayNode(Node):
         self.pubs = {}
         for name, info in self.contents.topics.items():
             try:
+                q = topic_qos(info.offered_qos_profiles)
                 self.pubs[name] = self.create_publisher(message_class(info.type), name,
-                                                        recorded_qos(info.offered_qos_profiles))
+                                                        qos.recorded(q.reliable, q.transient_local, q.depth))
             except (ImportError, AttributeError, ValueError) as exc:
                 self.get_logger().error(f'cannot replay {name} [{info.type}]: {exc}; skipped')
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, qos.publisher(topics.CLOCK)) \
@@ -66,7 +58,7 @@ class ReplayNode(Node):
         self.paused, self._pause_t = False, None
         self.t_start = None          # monotonic time of playback time 0 (moved on by pauses)
         # bag time of playback time 0 (the offset); catch-up messages do not move it back
-        self.t0_ns = self.contents.start_ns + int(round(o['start_offset_s'] * 1e9))
+        self.t0_ns = self.contents.start_ns + int(round(o['start_offset_s'] * NS_PER_S))
         self.bag_time_ns = self.t0_ns
         self.finished = False
         self.status = StatusReporter(self, self._progress, reason='waiting to start')
@@ -85,14 +77,14 @@ class ReplayNode(Node):
         return response
 
     def _progress(self):
-        return (self.bag_time_ns - self.contents.start_ns) * 1e-9 if self.published else 0.0, self.published
+        return (self.bag_time_ns - self.contents.start_ns) / NS_PER_S if self.published else 0.0, self.published
 
     def _publish_clock(self):
         if self.t_start is None or self.finished:
             return
         if not self.paused:
             elapsed = (time.monotonic() - self.t_start) * self.rate
-            self.bag_time_ns = max(self.bag_time_ns, min(self.t0_ns + int(elapsed * 1e9), self.contents.end_ns))
+            self.bag_time_ns = max(self.bag_time_ns, min(self.t0_ns + int(elapsed * NS_PER_S), self.contents.end_ns))
         self.pub_clock.publish(Clock(clock=stamp_ns(self.bag_time_ns)))
 
     # --- playback ---------------------------------------------------------------------------

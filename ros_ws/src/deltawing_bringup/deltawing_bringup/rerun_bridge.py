@@ -94,7 +94,7 @@ class BridgeNode(Node):
 
     def discover_status_topics(self):
         for topic, types in self.get_topic_names_and_types():
-            if topic.endswith('/status') and topics.STATUS_TYPE in types and topic not in self.status_topics \
+            if topic.endswith(topics.STATUS_SUFFIX) and topics.STATUS_TYPE in types and topic not in self.status_topics \
                     and topic != self.own_status.name:
                 self.status_topics.add(topic)
                 self.create_subscription(RigStatus, topic, self._cb(topic, self.dash.status),

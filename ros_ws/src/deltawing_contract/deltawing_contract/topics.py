@@ -68,8 +68,15 @@ STATUS_TOPICS = {
 }
 
 
+#: The last name of every status topic (a dashboard finds the graph's status topics by it).
+STATUS_SUFFIX = '/status'
+
+#: ROS's own topics, never recorded unless named.
+ROS_SYSTEM_TOPICS = ('/rosout', '/parameter_events')
+
+
 def status_topic(node: str) -> Topic:
-    return Topic(STATUS_TOPICS.get(node, f'/{node}/status'), STATUS_TYPE, depth=1, latched=True)
+    return Topic(STATUS_TOPICS.get(node, f'/{node}{STATUS_SUFFIX}'), STATUS_TYPE, depth=1, latched=True)
 
 
 #: Nodes that feed the graph: when all of a run's sources have exited, nothing else can happen.

@@ -12,14 +12,19 @@ import math
 SMALL_ANGLE_LIMIT_RAD = math.radians(10.0)
 
 
+def _as_float(name: str, value, kind: str) -> float:
+    """float(value), refusing booleans and non-numbers as not being `kind`."""
+    if isinstance(value, bool):
+        raise ValueError(f'{name} must be {kind}, got a boolean ({value!r})')
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f'{name} must be {kind}, got {value!r}') from None
+
+
 def finite(name: str, value) -> float:
     """Return value as float, or raise ValueError if it is not a finite real number."""
-    if isinstance(value, bool):
-        raise ValueError(f'{name} must be a number, got a boolean ({value!r})')
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f'{name} must be a number, got {value!r}') from None
+    x = _as_float(name, value, 'a number')
     if not math.isfinite(x):
         raise ValueError(f'{name} must be finite, got {x!r}')
     return x
@@ -61,12 +66,7 @@ def small_angle(name: str, value_rad) -> float:
 
 def count(name: str, value, minimum: int = 0) -> int:
     """An integer >= minimum (repeat counts, seeds); floats with a fraction are refused."""
-    if isinstance(value, bool):
-        raise ValueError(f'{name} must be an integer, got a boolean ({value!r})')
-    try:
-        as_float = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f'{name} must be an integer, got {value!r}') from None
+    as_float = _as_float(name, value, 'an integer')
     if not math.isfinite(as_float) or as_float != int(as_float):
         raise ValueError(f'{name} must be an integer, got {value!r}')
     n = int(as_float)

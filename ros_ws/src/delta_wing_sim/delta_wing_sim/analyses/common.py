@@ -210,6 +210,14 @@ def plot_dir(args) -> Path | None:
     return p
 
 
+def plot_if_asked(args, plot, res) -> Path | None:
+    """plot(res, dir) into the --plot/--out directory when one was given; returns it (or None)."""
+    out = plot_dir(args)
+    if out:
+        plot(res, out)
+    return out
+
+
 # -- progress -------------------------------------------------------------------------------------
 
 def show_progress(args) -> bool:

@@ -286,9 +286,7 @@ def run(args) -> int:
     with common.progress(args, "flutter: load points", 4 * len(speeds)) as tick:
         res["load_point"] = plant.config.load_point
         res["by_load_point"] = by_load_point(plant, speeds, full=not args.no_full, progress=tick)
-    out = common.plot_dir(args)
-    if out:
-        plot(res, out)
+    common.plot_if_asked(args, plot, res)
     lines = [f"flutter speed {res['flutter_speed_mps']} m/s, frequency {res['flutter_frequency_hz']} Hz "
              f"({args.form})"]
     if "full_order" in res:

@@ -93,9 +93,7 @@ def run(args) -> int:
     with common.progress(args, "harmonic: up and down", 2 * len(freqs)) as tick:
         res = harmonic_response(plant, freqs, args.amplitude_deg, args.settle, args.measure,
                                 progress=tick)
-    out = common.plot_dir(args)
-    if out:
-        plot(res, out)
+    common.plot_if_asked(args, plot, res)
     bs = res["branch_separation"]
     common.emit(args, res, [
         f"up peak {res['up_peak'][1]:.4f} rms w/h at {res['up_peak'][0]} Hz; down peak "

@@ -74,9 +74,7 @@ def run(args) -> int:
     with common.progress(args, f"lco at {args.speed:g} m/s", n) as tick:
         res = lco_response(plant, args.disturbance, args.duration, args.window,
                            progress=tick if common.show_progress(args) else None)
-    out = common.plot_dir(args)
-    if out:
-        plot(res, out)
+    common.plot_if_asked(args, plot, res)
     pub = public(res)
     common.emit(args, pub, [f"U = {args.speed} m/s: f = {pub['frequency_hz']:.3f} Hz, rms w/h = "
                             f"{pub['rms_w_over_h']:.4f}, peak w/h = {pub['peak_w_over_h']:.4f} "

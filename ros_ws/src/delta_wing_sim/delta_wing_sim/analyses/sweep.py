@@ -111,9 +111,7 @@ def run(args) -> int:
         res = sweep_response(plant, args.direction, args.amplitude_deg, args.duration, args.f_low,
                              args.f_high, TAIL_S,
                              progress=tick if common.show_progress(args) else None)
-    out = common.plot_dir(args)
-    if out:
-        plot(res, out)
+    common.plot_if_asked(args, plot, res)
     pub = public(res)
     common.emit(args, pub, [f"sweep {args.direction}: envelope peak {pub['peak_amplitude_w_over_h']:.4f} "
                             f"w/h at t = {pub['peak_time_s']:.3f} s (f = {pub['peak_frequency_hz']:.2f} Hz)"])

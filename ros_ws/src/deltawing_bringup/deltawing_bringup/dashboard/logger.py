@@ -83,6 +83,13 @@ class Dashboard(TwinMixin):
         self._next[stream] = max(nxt or 0, first + n)
         return skip, nxt is not None and first + skip == nxt
 
+    def _unseen(self, stream, counter, first, n):
+        """Count a block; the row indices of it not logged before (None if none) and whether it
+        continues the previous block (see ``_fresh``)."""
+        skip, contiguous = self._fresh(stream, first, n)
+        self.counts[counter] += 1
+        return (skip + np.arange(n - skip) if skip < n else None), contiguous
+
     def _psd_push(self, name, fs, nperseg, x, contiguous):
         w = self.welch.get(name)
         if w is None or w.fs_hz != fs:
@@ -105,13 +112,11 @@ class Dashboard(TwinMixin):
 
     def gust(self, m):
         angle = np.asarray(m.angle_rad, dtype=np.float64)
-        first, fs = int(m.first_sample_index), float(m.sample_rate_hz)
-        skip, contiguous = self._fresh('gust', first, angle.size)
-        self.counts['gust'] += 1
-        if skip >= angle.size:
+        k, contiguous = self._unseen('gust', 'gust', int(m.first_sample_index), angle.size)
+        if k is None:
             return
-        deg = np.rad2deg(angle[skip:])
-        self._series(E['gust'], stamp_s(m.header.stamp) + (skip + np.arange(deg.size)) / fs, deg)
+        fs, deg = float(m.sample_rate_hz), np.rad2deg(angle[k])
+        self._series(E['gust'], stamp_s(m.header.stamp) + k / fs, deg)
         self._psd_push('gust', fs, self.nperseg_plant, deg, contiguous)
 
     def wing_state(self, m):
@@ -168,13 +173,12 @@ class Dashboard(TwinMixin):
 
     def vibrometer_record(self, m):
         v = np.asarray(m.velocity_mps, dtype=np.float64)
-        first, fs = int(m.first_sample_index), float(m.sample_rate_hz)
-        skip, contiguous = self._fresh('vib', first, v.size)
-        self.counts['vibrometer_record'] += 1
-        if skip >= v.size:
+        k, contiguous = self._unseen('vib', 'vibrometer_record', int(m.first_sample_index), v.size)
+        if k is None:
             return
-        self._series(E['vib'], stamp_s(m.header.stamp) + (skip + np.arange(v.size - skip)) / fs, v[skip:])
-        self._psd_push('vib', fs, self.nperseg_vib, v[skip:], contiguous)
+        fs = float(m.sample_rate_hz)
+        self._series(E['vib'], stamp_s(m.header.stamp) + k / fs, v[k])
+        self._psd_push('vib', fs, self.nperseg_vib, v[k], contiguous)
 
     def scan_result(self, m):
         self.counts['scan_result'] += 1

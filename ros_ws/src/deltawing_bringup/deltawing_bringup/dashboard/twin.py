@@ -86,24 +86,20 @@ class TwinMixin:
         """The model vibrometer's record: samples at their times, beside the measured ones."""
         self._show('twin')
         v = _f(m.velocity_mps)
-        first, fs = int(m.first_sample_index), float(m.sample_rate_hz)
-        skip, _ = self._fresh('model_vib', first, v.size)
-        self.counts['model_record'] += 1
-        if skip < v.size:
-            self._series(T['model_vib'], _stamp(m.header.stamp) + (skip + np.arange(v.size - skip)) / fs, v[skip:])
+        k, _ = self._unseen('model_vib', 'model_record', int(m.first_sample_index), v.size)
+        if k is not None:
+            self._series(T['model_vib'], _stamp(m.header.stamp) + k / float(m.sample_rate_hz), v[k])
 
     def model_wing_state(self, m):
         """The follower plant: w/h and velocity at its measurement point, and its airspeed."""
         self._show('twin')
         w = _f(m.w_m)
-        first, dt = int(m.first_step_index), float(m.dt_s)
-        skip, _ = self._fresh('model_wing', first, w.size)
-        self.counts['model_wing_state'] += 1
-        if skip >= w.size:
+        k, _ = self._unseen('model_wing', 'model_wing_state', int(m.first_step_index), w.size)
+        if k is None:
             return
-        t = _stamp(m.header.stamp) + (skip + np.arange(w.size - skip)) * dt
-        self._series(T['model_w_over_h'], t, w[skip:] / float(m.thickness_m))
-        self._series(T['model_w_dot'], t, _f(m.w_dot_mps)[skip:])
+        t = _stamp(m.header.stamp) + k * float(m.dt_s)
+        self._series(T['model_w_over_h'], t, w[k] / float(m.thickness_m))
+        self._series(T['model_w_dot'], t, _f(m.w_dot_mps)[k])
         self._series(T['model_airspeed'], t[:1], [float(m.airspeed_mps)])
 
     # --- residuals -------------------------------------------------------------------------------

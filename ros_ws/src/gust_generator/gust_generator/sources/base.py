@@ -115,3 +115,16 @@ class GustSource(abc.ABC):
     @abc.abstractmethod
     def describe(self) -> dict:
         """JSON-serialisable description: 'mode' plus the parameters in SI units."""
+
+
+class ContinuousTimeSource(GustSource):
+    """A gust defined in continuous time: subclasses give ``angles_at``; samples are g(k / fs)."""
+
+    continuous_time = True
+
+    @abc.abstractmethod
+    def angles_at(self, t_s) -> np.ndarray:
+        """Gust angle (rad) at source times t_s (s)."""
+
+    def _samples(self, start_index, n, sample_rate_hz):
+        return self.angles_at(sample_times(start_index, n, sample_rate_hz))

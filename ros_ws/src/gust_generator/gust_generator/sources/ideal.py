@@ -11,16 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from gust_generator import validation
-from gust_generator.sources.base import GustSource, sample_times
+from gust_generator.sources.base import ContinuousTimeSource
 
 
-class OffSource(GustSource):
+class OffSource(ContinuousTimeSource):
     """No gust: g = 0 (the reference case for free vibration and the natural LCO)."""
-
-    continuous_time = True
-
-    def _samples(self, start_index, n, sample_rate_hz):
-        return np.zeros(n)
 
     def angles_at(self, t_s):
         return np.zeros(np.shape(t_s))
@@ -29,18 +24,13 @@ class OffSource(GustSource):
         return {'mode': 'off'}
 
 
-class HarmonicSource(GustSource):
+class HarmonicSource(ContinuousTimeSource):
     """Single harmonic gust g(t) = g0 sin(2 pi f t + phase) (physics brief section 5)."""
 
     def __init__(self, amplitude_rad: float, frequency_hz: float, phase_rad: float = 0.0):
         self.amplitude_rad = validation.small_angle('amplitude', amplitude_rad)
         self.frequency_hz = validation.frequency('frequency_hz', frequency_hz)
         self.phase_rad = validation.finite('phase_rad', phase_rad)
-
-    continuous_time = True
-
-    def _samples(self, start_index, n, sample_rate_hz):
-        return self.angles_at(sample_times(start_index, n, sample_rate_hz))
 
     def angles_at(self, t_s):
         t = np.asarray(t_s, dtype=np.float64)
@@ -57,7 +47,7 @@ class HarmonicSource(GustSource):
                 'frequency_hz': self.frequency_hz, 'phase_rad': self.phase_rad}
 
 
-class LinearSweepSource(GustSource):
+class LinearSweepSource(ContinuousTimeSource):
     """Linear frequency sweep f1 -> f2 over duration T, optionally repeated with gaps.
 
     Within sweep period k (period = duration + gap), with tau = t - k * period in [0, T):
@@ -90,11 +80,6 @@ class LinearSweepSource(GustSource):
         active = (t >= 0.0) & (k < self.repeats) & (tau < self.duration_s)
         return tau, active
 
-    continuous_time = True
-
-    def _samples(self, start_index, n, sample_rate_hz):
-        return self.angles_at(sample_times(start_index, n, sample_rate_hz))
-
     def angles_at(self, t_s):
         tau, active = self._local_time(t_s)
         rate = (self.f_end_hz - self.f_start_hz) / (2.0 * self.duration_s)
@@ -116,7 +101,7 @@ class LinearSweepSource(GustSource):
                 'period_s': self.period_s, 'phase_rad': self.phase_rad}
 
 
-class OneCosineSource(GustSource):
+class OneCosineSource(ContinuousTimeSource):
     """1-cosine discrete gust: g = g0 (1 - cos(2 pi (t - t0) / T)) / 2 for t0 <= t <= t0 + T.
 
     The standard discrete gust of the airworthiness rules (e.g. CS-25.341) with gust gradient
@@ -127,11 +112,6 @@ class OneCosineSource(GustSource):
         self.amplitude_rad = validation.small_angle('amplitude', amplitude_rad)
         self.duration_s = validation.positive('duration_s', duration_s)
         self.start_s = validation.non_negative('start_s', start_s)
-
-    continuous_time = True
-
-    def _samples(self, start_index, n, sample_rate_hz):
-        return self.angles_at(sample_times(start_index, n, sample_rate_hz))
 
     def angles_at(self, t_s):
         s = np.asarray(t_s, dtype=np.float64) - self.start_s

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from gust_generator import validation
-from gust_generator.sources.base import GustSource, sample_times
+from gust_generator.sources.base import ContinuousTimeSource
 
 
 def _segment(s, a, b, rate0, tau):
@@ -137,7 +137,7 @@ class CylinderMotor:
         return peak
 
 
-class RscSource(GustSource):
+class RscSource(ContinuousTimeSource):
     """Gust angle of the RSC generator: g = A(2 f_s) (sin theta + sum r_h sin(h theta + psi_h))."""
 
     def __init__(self, motor: CylinderMotor, table_frequency_hz, table_amplitude_rad,
@@ -172,11 +172,6 @@ class RscSource(GustSource):
     def amplitude_rad(self, gust_frequency_hz) -> np.ndarray:
         """Fundamental gust amplitude (rad) at a gust frequency, from the table."""
         return np.interp(gust_frequency_hz, self.table_frequency_hz, self.table_amplitude_rad)
-
-    continuous_time = True
-
-    def _samples(self, start_index, n, sample_rate_hz):
-        return self.angles_at(sample_times(start_index, n, sample_rate_hz))
 
     def angles_at(self, t_s):
         t = np.asarray(t_s, dtype=np.float64)
