@@ -61,6 +61,18 @@ class UsageError(Exception):
     """A refused command line (argparse's error), one line."""
 
 
+class _Help(argparse.ArgumentDefaultsHelpFormatter):
+    """Every option's default in its help: argparse's '(default: X)' unless the help says it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ''
+        if '(default' in text or action.required or action.default is argparse.SUPPRESS:
+            return text
+        if action.default is None or action.default == []:
+            return text if not action.option_strings else f'{text} (default: none)'
+        return super()._get_help_string(action)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that raises UsageError instead of printing its usage and exiting (subparsers too)."""
 
@@ -99,7 +111,7 @@ def main(argv=None) -> int:
     except ImportError as exc:
         print(f"rig {name}: cannot load {module_name}: {exc}", file=sys.stderr)
         return 1
-    parser = _Parser(prog=f'rig {name}', description=text, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser = _Parser(prog=f'rig {name}', description=text, formatter_class=_Help)
     module.add_arguments(parser)
     if name in DDS_COMMANDS:
         parser.add_argument('--domain-id', metavar='N', help='ROS_DOMAIN_ID, 0..101 (default: $ROS_DOMAIN_ID, else 0)')

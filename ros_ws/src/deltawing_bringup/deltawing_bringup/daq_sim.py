@@ -142,7 +142,7 @@ def add_arguments(parser):
     src.add_argument('--synthetic', metavar='ROLE=sine:F:A ...', help='synthetic sines per channel role (SI amplitude)')
     parser.add_argument('--duration', type=float, default=0.0, help='length to play [s] (0: the whole bag)')
     parser.add_argument('--rate', type=float, default=1.0, help='times faster than real time')
-    parser.add_argument('--transport', choices=('udp', 'topics'), help='default: the map\'s daq.source')
+    parser.add_argument('--transport', choices=('udp', 'topics'), help='how datagrams go out (default: the map\'s daq.source)')
     parser.add_argument('--port', type=int, help='UDP port to send to (default: the map\'s daq.port)')
     parser.add_argument('--drop', type=float, default=0.0, help='fraction of datagrams dropped')
     parser.add_argument('--duplicate', type=float, default=0.0, help='fraction of datagrams sent twice')
@@ -150,7 +150,7 @@ def add_arguments(parser):
     parser.add_argument('--drift-ppm', type=float, default=0.0, help='DAQ clock drift against the PC [ppm]')
     parser.add_argument('--noise-v', type=float, default=0.0, help='Gaussian noise on every channel [V]')
     parser.add_argument('--seed', type=int, default=0, help='seed of the faults and the noise')
-    parser.add_argument('--domain-id', help='ROS_DOMAIN_ID (topics transport)')
+    parser.add_argument('--domain-id', help='ROS_DOMAIN_ID (topics transport) (default: $ROS_DOMAIN_ID, else 0)')
 
 
 def run(args) -> int:

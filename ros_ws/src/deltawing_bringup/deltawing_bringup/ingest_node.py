@@ -304,7 +304,7 @@ def add_arguments(parser):
     parser.add_argument('--bind', help='UDP address (default: the map\'s daq.bind, 127.0.0.1)')
     parser.add_argument('--csv', help='CSV file to follow (default: the map\'s daq.csv_path)')
     parser.add_argument('--wait-timeout', type=float, default=0.0, help='FAULT after this long without data [s]; 0 = wait')
-    parser.add_argument('--domain-id', help='ROS_DOMAIN_ID to publish on')
+    parser.add_argument('--domain-id', help='ROS_DOMAIN_ID to publish on (default: $ROS_DOMAIN_ID, else 0)')
 
 
 def run(args) -> int:

@@ -20,12 +20,13 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
+from deltawing_contract import cli_types as T
 from deltawing_contract import qos, topics
 from deltawing_contract.stamps import NS_PER_S
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.lifetime import die_with_parent
 
-from .bag.writer import BagWriter
+from .bag.writer import CHUNK_SIZE, BagWriter
 
 DEFAULT_EXCLUDES = topics.ROS_SYSTEM_TOPICS
 CLOCK_TOPIC = topics.CLOCK.name
@@ -163,10 +164,11 @@ def add_arguments(parser):
     parser.add_argument('--exclude', '-x', nargs='*', default=[], help='regular expressions of topics not to record')
     parser.add_argument('-o', '--output', required=True, help='bag directory to create')
     parser.add_argument('--compression', choices=['zstd', 'lz4', 'none'], default='zstd', help='MCAP chunk compression')
-    parser.add_argument('--chunk-size', type=int, default=1 << 20, help='MCAP chunk size [bytes]')
-    parser.add_argument('--max-bag-size', type=int, help='split to a new file above this size [bytes]')
-    parser.add_argument('--max-bag-duration', type=float, help='split to a new file after this long [s]')
-    parser.add_argument('--duration', type=float, help='stop after this long [s] (default: until SIGINT/SIGTERM)')
+    parser.add_argument('--chunk-size', type=T.int_in(1024, 1 << 30, 'bytes'), default=CHUNK_SIZE,
+                        help='MCAP chunk size, uncompressed [bytes]; a damaged chunk is lost whole')
+    parser.add_argument('--max-bag-size', type=T.int_in(1 << 16, None, 'bytes'), help='split to a new file above this size [bytes]')
+    parser.add_argument('--max-bag-duration', type=T.float_in('s', 0.0, exclusive=True), help='split to a new file after this long [s]')
+    parser.add_argument('--duration', type=T.float_in('s', 0.0, exclusive=True), help='stop after this long [s] (default: until SIGINT/SIGTERM)')
     parser.add_argument('--use-sim-time', action='store_true',
                         help='log time = the latest /clock (simulation time) at receipt, as rosbag2 with use_sim_time; '
                              'the receive time is kept as publish time (a batch run then plays at tunnel pace)')

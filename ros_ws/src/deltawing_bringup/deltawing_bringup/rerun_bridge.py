@@ -171,7 +171,7 @@ def add_arguments(parser):
     parser.add_argument('--exaggeration', type=cli_types.positive_float, default=EXAGGERATION,
                         help='deflection scale of the plate mesh')
     parser.add_argument('--domain-id', type=cli_types.from_error(domain_error, int, 'domain id'),
-                        help="ROS_DOMAIN_ID of the run to watch (`rig launch` prints it)")
+                        help="ROS_DOMAIN_ID of the run to watch (`rig launch` prints it) (default: $ROS_DOMAIN_ID, else 0)")
 
 
 def run(args) -> int:

@@ -18,11 +18,16 @@ from .typesupport import TypeSupport
 
 LIBRARY = 'deltawing-rig bag writer (mcap-python)'
 
+#: Uncompressed bytes per MCAP chunk. A damaged chunk (CRC mismatch) is lost whole, so this bounds
+#: what one flipped bit costs: about 1/40 of the 34 s demo bag (rosbag2's MCAP plugin uses 768 KiB,
+#: which made a demo bag of 12 chunks where a flip cost 17 % of the messages).
+CHUNK_SIZE = 128 * 1024
+
 
 class BagWriter:
     """Write a rosbag2/MCAP bag. Call add_topic once per topic, write() per message, close()."""
 
-    def __init__(self, bag_dir, *, compression='zstd', chunk_size=1 << 20, flush_interval_s=1.0,
+    def __init__(self, bag_dir, *, compression='zstd', chunk_size=CHUNK_SIZE, flush_interval_s=1.0,
                  split_size_bytes=None, split_duration_s=None, custom_data=None, typesupport=None):
         if os.path.exists(bag_dir):
             raise FileExistsError(f'bag {bag_dir} exists already; not overwriting')
