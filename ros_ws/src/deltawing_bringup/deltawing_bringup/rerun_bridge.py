@@ -47,7 +47,8 @@ class BridgeNode(Node):
         mesh_fps = p['mesh_fps'] or MESH_FPS
         exaggeration = p['exaggeration'] or EXAGGERATION
         outputs = Outputs(save=p['save'] or None, serve=p['serve'], spawn=p['spawn'],
-                          grpc_port=p['grpc_port'], web_port=p['web_port'], bind=p['bind'] or '127.0.0.1')
+                          grpc_port=p['grpc_port'], web_port=p['web_port'], bind=p['bind'] or '127.0.0.1',
+                          server_memory_limit=f"{p['server_memory_mib']}MiB")
         if not outputs.any():
             raise ValueError("rerun_bridge: no output; set 'save' (an .rrd path), 'serve' or 'spawn'")
         if outputs.save and not outputs.save.endswith('.rrd'):
@@ -166,6 +167,9 @@ def add_arguments(parser):
     parser.add_argument('--bind', type=cli_types.bind_address, default='127.0.0.1', metavar='ADDR',
                         help='address the servers listen on: an explicit lab-network address (or 0.0.0.0) '
                              'to be reachable from other machines')
+    parser.add_argument('--server-memory-mib', type=cli_types.int_in(16, 65536, 'MiB'), default=256,
+                        help='data the served recording keeps for viewers that connect late [MiB]; rerun drops '
+                             'the oldest beyond it')
     parser.add_argument('--mesh-fps', type=cli_types.positive_float, default=MESH_FPS,
                         help='plate frames per second of simulation time')
     parser.add_argument('--exaggeration', type=cli_types.positive_float, default=EXAGGERATION,
@@ -181,6 +185,7 @@ def run(args) -> int:
     serve = args.serve or not (args.spawn or args.save)
     params = {'serve': 'true' if serve else 'false', 'spawn': 'true' if args.spawn else 'false',
               'save': args.save or '', 'grpc_port': args.grpc_port, 'web_port': args.web_port, 'bind': args.bind,
+              'server_memory_mib': args.server_memory_mib,
               'mesh_fps': float(args.mesh_fps), 'exaggeration': float(args.exaggeration)}
     ros_args = [NAME, '--ros-args']
     for k, v in params.items():

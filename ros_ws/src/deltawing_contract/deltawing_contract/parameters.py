@@ -247,6 +247,9 @@ NODES = {
         Param('grpc_port', 'int', 9876, 'gRPC port of the Rerun server', min=1, max=65535),
         Param('web_port', 'int', 9090, 'port of the web viewer', min=1, max=65535),
         Param('bind', 'str', '127.0.0.1', 'address the dashboard servers bind (an explicit lab-network address)'),
+        Param('server_memory_mib', 'int', 256, 'data the served recording keeps for viewers that connect late; '
+              'beyond it rerun drops the oldest (bounds the bridge memory of a long live run)', 'MiB',
+              min=16, max=65536),
         Param('mesh_fps', 'float', None, 'plate mesh frames per second (dashboard/logger.py)', 'Hz', min=0.0,
               max=1000.0, min_exclusive=True),
         Param('exaggeration', 'float', None, 'deflection exaggeration of the mesh', min=0.0, min_exclusive=True),
