@@ -330,3 +330,24 @@ def test_bad_modal_options_are_refused(opt, tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         _compare_cli(tmp_path, tmp_path, tmp_path / 'o', *opt)
     assert e.value.code == 2 and opt[0] in capsys.readouterr().err
+
+
+def test_peaks_stay_inside_the_band_the_reference_excites():
+    """A sweep reference over 2-37 Hz with 0.8 % of its power in harmonics up to 80 Hz, and an H1
+    that is a single-degree-of-freedom resonance at 12 Hz (zeta 0.1) plus a one-line spike at
+    43 Hz where only harmonics excite (as an RSC sweep gave at 30 m/s): the spike is above the
+    Gxx >= 1e-3 max threshold and has coherence 1, but lies outside the band holding 98 % of the
+    reference's power, so the one peak reported is the resonance. Reference: the SDOF mobility."""
+    from deltawing_bringup.compare.frf import excited_band, peaks
+    f = np.arange(0.0, 128.0, 0.25)
+    gxx = np.where((f >= 2.0) & (f <= 37.0), 1.0, 0.0)
+    gxx += np.where((f > 37.0) & (f <= 80.0), 0.008 * gxx.sum() / np.count_nonzero((f > 37.0) & (f <= 80.0)), 0.0)
+    fn, zeta = 12.0, 0.1
+    H = 1j * f / (fn ** 2 - f ** 2 + 2j * zeta * fn * f)
+    H[f == 43.0] = 50.0 * np.abs(H).max()
+    band = excited_band(f, gxx)
+    assert band[f == 12.0].all() and not band[f == 43.0].any()
+    assert 2.0 - 0.5 <= f[band].min() and f[band].max() <= 40.0
+    found = peaks({'f': f, 'H1': H, 'coherence': np.ones_like(f), 'Gxx': gxx})
+    assert found and abs(found[0]['frequency_hz'] - fn) <= 0.25
+    assert all(abs(p['frequency_hz'] - 43.0) > 1.0 for p in found)

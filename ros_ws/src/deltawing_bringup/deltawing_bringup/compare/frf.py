@@ -46,6 +46,7 @@ PEAK_MIN_HZ = 0.5                   # below this a peak is drift or the DC line
 MAX_PEAKS = 3                       # peaks reported per point, strongest first
 CIRCLE_LEVEL = 0.5                  # circle fit: lines with |H| >= this fraction of the peak
 EXCITED_FRACTION = 1e-3             # ODS: a point whose Gxx at f is below this x its own max is not excited there
+EXCITED_BAND = 0.98                 # peaks only inside the band holding this share of the reference's power
 STREAM_SEGMENT_S = 4.0              # /wing_state segments without a sweep: about 4 s (0.25 Hz lines)
 
 
@@ -180,10 +181,27 @@ def circle_fit(f, H, k, level=CIRCLE_LEVEL, min_points=5) -> dict:
             'centre': [centre.real, centre.imag], 'radius': radius, 'f_range_hz': [float(f[lo]), float(f[hi])]}
 
 
+def excited_band(f, gxx, share=EXCITED_BAND):
+    """Lines inside the band that holds `share` of the reference's power (from the (1 - share)/2
+    to the (1 + share)/2 quantile of its cumulative auto-spectrum). Beyond the gust's band the
+    reference carries only its harmonics and leakage: there H1 is a ratio of small numbers whose
+    coherence can still be high for a deterministic gust (an RSC sweep at 30 m/s gave a 'peak' at
+    42.9 Hz with zeta 0.004 where the plant has no mode)."""
+    g = np.nan_to_num(np.asarray(gxx, float)).clip(min=0.0)
+    g[0] = 0.0                                             # the DC line is no excitation
+    c = np.cumsum(g)
+    if c[-1] <= 0.0:
+        return np.zeros(f.shape, bool)
+    c /= c[-1]
+    lo = f[np.searchsorted(c, (1.0 - share) / 2.0)]
+    hi = f[min(np.searchsorted(c, (1.0 + share) / 2.0), f.size - 1)]
+    return (f >= lo) & (f <= hi)
+
+
 def peaks(fr, max_peaks=MAX_PEAKS, f_min_hz=PEAK_MIN_HZ, f_max_hz=None) -> list[dict]:
     """The strongest local maxima of |H1| (above f_min_hz, where the coherence, when known, is at
-    least 0.5 and the reference's auto-spectrum is at least EXCITED_FRACTION of its maximum: out
-    of the gust's band H1 is a ratio of two tiny numbers), each with its damping by half-power
+    least 0.5 and the reference's auto-spectrum is at least EXCITED_FRACTION of its maximum, inside
+    ``excited_band``: out of the gust's band H1 is a ratio of two tiny numbers), each with its damping by half-power
     and by circle fit.""" 
     f, H = fr['f'], fr['H1']
     mag = np.where(np.isfinite(H), np.abs(H), 0.0)
@@ -192,6 +210,7 @@ def peaks(fr, max_peaks=MAX_PEAKS, f_min_hz=PEAK_MIN_HZ, f_max_hz=None) -> list[
         band &= np.nan_to_num(fr['coherence']) >= 0.5
     if fr.get('Gxx') is not None and fr['Gxx'].size > 1:   # only where the reference has power
         band &= fr['Gxx'] >= EXCITED_FRACTION * np.max(fr['Gxx'][1:])
+        band &= excited_band(f, fr['Gxx'])
     m = np.where(band, mag, 0.0)
     idx, props = signal.find_peaks(m, prominence=0.0)
     if not idx.size:
