@@ -19,6 +19,7 @@ when present, else it is invalidated when no sample is finite and valid otherwis
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 
@@ -151,9 +152,30 @@ UNITS_CODES = {1: ('m', 'SI'), 2: ('ft', 'BG'), 3: ('m', 'MG'), 4: ('ft', 'BA'),
                7: ('in', 'IN'), 8: ('mm', 'GM')}
 
 
-def _label(s, axis):
-    text = str(s.get(f'{axis}_axis_units_lab', '') or '').strip()
+def _text(s, key):
+    text = str(s.get(key, '') or '').strip()
     return '' if text.upper() == 'NONE' else text
+
+
+_AXIS_UNIT = re.compile(r'[\[(]\s*([^\])]*?)\s*[\])]\s*$')
+
+
+def _stated(path, s, axis, what):
+    """(unit, where) of every place a 58 states an axis's unit: its units label ('mm/s') and its
+    axis label ('Velocity (mm/s)', 'Time [ms]', or a bare unit); a stated unit unknown is refused."""
+    out = []
+    lab = _text(s, f'{axis}_axis_units_lab')
+    if lab:
+        out.append((parse_unit(lab), f'58 {axis} units label {lab!r}', lab))
+    name = _text(s, f'{axis}_axis_lab')
+    mt = _AXIS_UNIT.search(name)
+    if mt or parse_unit(name):
+        unit = mt.group(1) if mt else name
+        out.append((parse_unit(unit), f'58 {axis} axis label {name!r}', unit))
+    for u, where, text in out:
+        if u is None:
+            raise MappingError(f'{path}: {what}: {where}: {text!r} is no unit this import knows')
+    return [(u, where) for u, where, _ in out]
 
 
 def _length_164(path, s):
@@ -185,8 +207,9 @@ def _length_164(path, s):
 def read_uff(path, m, notes=None):
     """(records, gust or None) of a UFF file: geometry from 2411 or 15, time responses from 58.
 
-    Units from the file: dataset 164 for lengths (geometry; a velocity without its own label is
-    length/s), each dataset 58's ordinate and abscissa unit labels; a unit the file does not give
+    Units from the file: dataset 164 for lengths (geometry; a velocity is also length/s), each
+    dataset 58's ordinate and abscissa units labels and axis labels ('Velocity (mm/s)'), all of
+    which must agree (else refused naming both); a unit the file does not give
     comes from the mapping (--unit) and one that contradicts the file is refused (mapping.resolve).
     Provenance lines (units, rates) are appended to notes."""
     import pyuff
@@ -219,35 +242,31 @@ def read_uff(path, m, notes=None):
         if s.get('type') != 58 or int(s.get('func_type', 0)) != 1:
             continue
         name = str(s.get('rsp_ent_name', '')).strip()
-        kind = UNIT_TABLE.get(parse_unit(_label(s, 'ordinate')), (None,))[0]
+        kinds = {UNIT_TABLE[u][0] for u, _ in _stated(path, s, 'ordinate', f'dataset 58 {name!r}')}
         if name == uname['gust_name']:
             gust = s
         elif name == uname['reference_name']:
             ref[(int(s['rsp_node']), int(s['load_case_id']))] = s
         elif int(s.get('ordinate_spec_data_type', 0)) == VELOCITY or (
-                int(s.get('ordinate_spec_data_type', 0)) in (0, 1) and kind == 'velocity'):
+                int(s.get('ordinate_spec_data_type', 0)) in (0, 1) and 'velocity' in kinds):
             vel.append(s)
     if not vel and gust is None:
         raise MappingError(f'{path}: no dataset 58 time response with a velocity ordinate (type {VELOCITY}) '
                            f'or named {uname["gust_name"]!r}; dataset types in the file: {sorted(set(types)) or "none"}')
 
     def ordinate(s, key, what):
-        lab = _label(s, 'ordinate')
-        found = [(parse_unit(lab) or ('?' + lab), f'58 ordinate units label {lab!r}')] if lab else []
-        if found and found[0][0].startswith('?'):
-            raise MappingError(f'{path}: {what}: ordinate units label {lab!r} is no unit of {key} this import knows')
+        found = _stated(path, s, 'ordinate', what)
         if key == 'velocity':
             for u, where in length_found:   # a velocity is in the file's length unit per second
                 found.append((f'{u}/s', f'{where}, per second'))
         return resolve(m, key, found, path, what, notes)
 
     def abscissa(s, what):
-        lab = _label(s, 'abscissa')
-        u = parse_unit(lab) if lab else 's'
-        if u is None or UNIT_TABLE[u][0] != 'time':
-            raise MappingError(f'{path}: {what}: abscissa units label {lab!r} is not a time unit')
-        where = f'58 abscissa units label {lab!r}' if lab else '58 abscissa: UFF time is in s'
-        return resolve(m, 'time', [(u, where)], path, what, notes)
+        found = _stated(path, s, 'abscissa', what) or [('s', '58 abscissa: UFF time is in s')]
+        for u, where in found:
+            if UNIT_TABLE[u][0] != 'time':
+                raise MappingError(f'{path}: {what}: {where} is not a time unit')
+        return resolve(m, 'time', found, path, what, notes)
 
     cases = [int(s.get('load_case_id', 0)) for s in vel]
     use_case = len(set(cases)) == len(cases)
