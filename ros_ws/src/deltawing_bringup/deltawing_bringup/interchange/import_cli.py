@@ -7,13 +7,15 @@ run. Units come from the file (mapping.resolve: --unit only fills what the file 
 may not contradict it); the bag's metadata (custom_data) says where each unit and rate came from:
 `units_and_rates` (one line per quantity: the file's dataset/header, or the option), `options`
 (the --unit/--column/--calibration/--sample-rate given) and `mapping` (the YAML, or none).
+An input it refuses (units, rate, columns, layout: MappingError) is one line and exit 2; an
+output it cannot write, exit 1.
 """
 import os
 import sys
 
 from deltawing_contract import cli_types as T
 
-from .mapping import MappingError, UnitError, build
+from .mapping import MappingError, build
 
 
 def add_arguments(parser):
@@ -47,7 +49,7 @@ def run(args) -> int:
         return 2
     try:
         if os.path.exists(args.output):
-            raise MappingError(f'{args.output} exists already; not overwriting')
+            raise FileExistsError(f'{args.output} exists already; not overwriting')
         records, gust, sources, notes = [], None, [], []
         if args.uff:
             from .uff_io import read_uff
@@ -78,10 +80,10 @@ def run(args) -> int:
             'imported_from': ', '.join(os.path.abspath(s) for s in sources), 'recorded_by': 'rig import',
             'mapping': os.path.abspath(args.mapping) if args.mapping else 'none',
             'options': options or 'none', 'units_and_rates': '; '.join(notes)})
-    except UnitError as exc:   # units undetermined or contradicted: the user must name them (exit 2)
+    except MappingError as exc:   # the input refused (units, rates, columns, layout; UnitError too): exit 2
         print(f'rig import: {exc}', file=sys.stderr)
         return 2
-    except (MappingError, BagError, FileExistsError) as exc:
+    except (BagError, FileExistsError) as exc:   # the output could not be written
         print(f'rig import: {exc}', file=sys.stderr)
         return 1
     print(f'imported {", ".join(f"{n} messages on {t}" for t, n in counts.items())} into {args.output}')

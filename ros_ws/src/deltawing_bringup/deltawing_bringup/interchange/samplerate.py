@@ -6,7 +6,9 @@ differences is off (256.016 Hz for 256 Hz stamps at 4 decimals, which moves a 12
 kept: for samples k_i, k_j (k_j > k_i) the period T satisfies
     (t_j - t_i - h_i - h_j) / (k_j - k_i) <= T <= (t_j - t_i + h_i + h_j) / (k_j - k_i),
 and the pairwise bounds are exactly the rates for which some grid start fits all stamps. The rate
-is then the declared one (when the stamps allow it), else the one whole number of Hz in the
+is then the declared one (when the stamps allow it; a declared increment is known to its printed
+digits, 'dt = 0.0039 s' is 253.16 to 259.74 Hz, and gives the one whole rate that interval and the
+stamps allow, else its own value when they allow it), else the one whole number of Hz in the
 interval, else the interval itself when it is narrower than 1e-9 (stamps at full precision);
 anything wider is refused: the file does not say its rate exactly.
 """
@@ -72,7 +74,7 @@ def exact_rate(path, what, stamps=(), declared=None, loose=None, notes=None):
     """The sample rate [Hz] and how it was found.
 
     stamps: (t, half[, name]) per record (one rate for all); declared: (Hz, source) or None; loose: the
-    (lo, hi) a rounded declaration allows, used when the stamps exclude its written value."""
+    (lo, hi) a rounded declaration (an increment) allows to its printed digits, or None (exact)."""
     lo, hi, q = 0.0, math.inf, 0.0
     for item in stamps:
         t, half = item[0], item[1]
@@ -92,10 +94,21 @@ def exact_rate(path, what, stamps=(), declared=None, loose=None, notes=None):
     how = None
     if declared is not None:
         fs, src = float(declared[0]), declared[1]
-        if not have_stamps or lo - slack <= fs <= hi + slack:
-            how = (fs, f'{fs!r} Hz ({src})')
-        elif loose is not None and max(lo, loose[0]) <= min(hi, loose[1]):
+        if loose is not None:   # a rounded increment: the rates its printed digits allow, and the stamps'
+            if max(lo, loose[0]) > min(hi, loose[1]) + slack:
+                raise MappingError(f'{path}: {what}: the time stamps (rounded to {2 * q:g} s) allow {lo:.6f} to '
+                                   f'{hi:.6f} Hz, not the declared {fs:g} Hz ({src}: {loose[0]:.6f} to '
+                                   f'{loose[1]:.6f} Hz to its printed digits)')
             lo, hi = max(lo, loose[0]), min(hi, loose[1])
+            ints = range(math.ceil(lo - slack), math.floor(hi + slack) + 1)
+            if len(ints) == 1:
+                also = ', and the time stamps' if have_stamps else ''
+                how = (float(ints[0]), f'{ints[0]} Hz (the one whole rate {src} allows to its printed digits, '
+                                       f'{loose[0]:.6f} to {loose[1]:.6f} Hz{also})')
+            elif lo - slack <= fs <= hi + slack:
+                how = (fs, f'{fs!r} Hz ({src})')
+        elif not have_stamps or lo - slack <= fs <= hi + slack:
+            how = (fs, f'{fs!r} Hz ({src})')
         else:
             raise MappingError(f'{path}: {what}: the time stamps (rounded to {2 * q:g} s) allow {lo:.6f} to '
                                f'{hi:.6f} Hz, not the declared {fs:g} Hz ({src})')
