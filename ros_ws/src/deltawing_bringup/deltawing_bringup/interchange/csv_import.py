@@ -1,7 +1,9 @@
 """CSV / ASCII table files (vibrometer software exports, DAQ logs) -> rig records and gust.
 
 Layout, found from the file itself:
-- delimiter: comma, tab, semicolon or whitespace (the one that splits the table's rows evenly);
+- delimiter: semicolon, tab, comma or whitespace (the one that splits the table's rows evenly);
+  with semicolons, tabs or whitespace numbers may have decimal commas ('0,0039'), every one of
+  them (a decimal point among them is refused);
 - vendor lines before the column header (comment lines '#', '%', '//', ';', '!', 'key: value'
   lines, titles) are metadata: a declared rate 'sample rate: 256 Hz' / 'fs = 2.56 kHz' or
   increment 'dt = 0.00390625 s' is taken from them;
@@ -36,10 +38,15 @@ from .samplerate import exact_rate, rounding
 
 COMMENT = ('#', '%', '//', ';', '!')
 _KV = re.compile(r'^\s*[A-Za-z][^:=,;\t]*[:=]')
-_NUM = r'([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)'
-_RATE = re.compile(r'(?:sampl\w*[ _-]*(?:rate|freq\w*)|\bfs\b)\s*[:=]?\s*' + _NUM + r'\s*(k?hz)?', re.I)
+_NUM = r'([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)(?![\d.,]*\d)'
+_HZ, _S = r'(k?hz)', r'(s|ms|us|µs)'   # a unit also before the colon: 'Sample Rate [Hz]:', 'dt (ms) ='
+_RATE = re.compile(r'(?:sampl\w*[ _-]*(?:rate|freq\w*)|\bfs\b)\s*(?:[\[(]\s*' + _HZ + r'\s*[\])])?\s*[:=]?\s*'
+                   + _NUM + r'\s*' + _HZ + r'?\b', re.I)
 _DT = re.compile(r'(?:\bdt\b|delta[ _-]*t\b|sampl\w*[ _-]*(?:interval|period|time)|time[ _-]*(?:step|increment|'
-                 r'resolution|interval))\s*[:=]?\s*' + _NUM + r'\s*(s|ms|us|µs)?\b', re.I)
+                 r'resolution|interval))\s*(?:[\[(]\s*' + _S + r'\s*[\])])?\s*[:=]?\s*' + _NUM + r'\s*' + _S + r'?\b',
+                 re.I)
+_DEC_COMMA = re.compile(r'^[-+]?\d*,\d+(?:[eE][-+]?\d+)?$')
+_DEC_POINT = re.compile(r'^[-+]?\d*\.\d+(?:[eE][-+]?\d+)?$')
 _CELL_UNIT = re.compile(r'^(.*?)\s*[\[(]\s*([^\])]*?)\s*[\])]\s*$')
 
 
@@ -88,7 +95,7 @@ def _layout(path, lines):
         raise MappingError(f'{path}: not a CSV file: no table (only comments or nothing)')
     tail = [s for _, s in body[-20:]]
     delim = None
-    for d in (',', '\t', ';', None):
+    for d in (';', '\t', ',', None):   # ';' and tab first: their files may hold decimal commas
         try:
             counts = {len(_split(s, d)) for s in tail}
         except csv.Error as exc:
@@ -104,6 +111,15 @@ def _layout(path, lines):
     d = None if delim == ' ' else delim
     n = len(_split(tail[-1], d))
     cells = [(ln, s, _split(s, d)) for ln, s in body]
+    comma = delim != ',' and any(_DEC_COMMA.match(x) for _, _, c in cells for x in c)
+    if comma:   # a European export: decimal commas, all of them (a decimal point too would be ambiguous)
+        for ln, s, c in cells:
+            bad = [x for x in c if _DEC_POINT.match(x)]
+            if bad:
+                raise MappingError(f'{path}:{ln}: {bad[0]!r} has a decimal point where the file\'s numbers have '
+                                   f'decimal commas; a file must use one or the other')
+        cells = [(ln, s, [x.replace(',', '.') if _DEC_COMMA.match(x) else x for x in c]) for ln, s, c in cells]
+        lines = [re.sub(r'(\d),(\d)', r'\1.\2', s) for s in lines]
 
     def is_data(c):
         return len(c) == n and any(_number(x) for x in c if x)
@@ -136,18 +152,28 @@ def _layout(path, lines):
     return meta, cells[j][2], units, rows, delim
 
 
-def _declared_rate(meta):
+def _declared_unit(path, s, mt):
+    """The unit of a declaration: after the number or in brackets before the colon (both: must agree)."""
+    units = {u.lower() for u in (mt.group(1), mt.group(3)) if u}
+    if len(units) > 1:
+        raise MappingError(f'{path}: file header {s.strip()!r}: the declaration gives two units, '
+                           f'{" and ".join(sorted(units))}')
+    return units.pop() if units else None
+
+
+def _declared_rate(path, meta):
     """(Hz, source, loose interval or None) of the metadata lines, or None."""
     for s in meta:
         mt = _RATE.search(s)
         if mt:
-            fs = float(mt.group(1)) * (1e3 if (mt.group(2) or '').lower() == 'khz' else 1.0)
+            unit = _declared_unit(path, s, mt)
+            fs = float(mt.group(2)) * (1e3 if unit == 'khz' else 1.0)
             if fs > 0:
                 return fs, f'file header {s.strip()!r}', None
         mt = _DT.search(s)
         if mt:
-            unit = {'s': 1.0, 'ms': 1e-3, 'us': 1e-6, 'µs': 1e-6}[(mt.group(2) or 's').lower()]
-            dt, h = float(mt.group(1)) * unit, rounding(mt.group(1)) * unit
+            unit = {'s': 1.0, 'ms': 1e-3, 'us': 1e-6, 'µs': 1e-6}[_declared_unit(path, s, mt) or 's']
+            dt, h = float(mt.group(2)) * unit, rounding(mt.group(2)) * unit
             if dt > 0:
                 return 1.0 / dt, f'file header {s.strip()!r}', (1.0 / (dt + h), 1.0 / (dt - h) if dt > h else np.inf)
     return None
@@ -166,10 +192,12 @@ class _Columns:
             if mt and mt.group(2):
                 base = mt.group(1).strip()
                 found.append((parse_unit(mt.group(2)) or ('?', mt.group(2)), f'header {cell!r}'))
-            elif '_' in cell:
+            elif '_' in cell:   # a name suffix: 't_ms', 'v_mm_s' -> base 't', 'v' (found as 'time', 'velocity' are)
                 parts = cell.split('_')
                 u = parse_unit('/'.join(parts[-2:])) if len(parts) >= 3 else None
-                u = u or parse_unit(parts[-1])
+                base = '_'.join(parts[:-2]) if u else cell
+                if not u and parse_unit(parts[-1]):
+                    u, base = parse_unit(parts[-1]), '_'.join(parts[:-1])
                 if u:
                     found.append((u, f'header {cell!r}'))
             if units_line is not None and units_line[i]:
@@ -202,12 +230,13 @@ def _find(path, cols, m, key):
     name = m['columns'][key]
     user = ('columns', key) in m['given']
     names = name if isinstance(name, list) else [name]
-    if isinstance(name, list) or (user and key == 'velocity' and isinstance(name, list)):
+    if isinstance(name, list):
         idx = [cols.index(nm) for nm in names]
         missing = [nm for nm, i in zip(names, idx) if i is None]
         if missing:
             raise MappingError(f'{path}: column(s) {", ".join(map(repr, missing))} ({m["given"][("columns", key)]}) '
                                f'not in the header (columns: {", ".join(cols.header)})')
+        m.setdefault('found_columns', set()).add(key)
         return idx
     i = cols.index(name)
     if i is None and not user:
@@ -244,7 +273,7 @@ def read_csv(path, m, notes=None):
     if m['sample_rate_hz']:
         decl = (float(m['sample_rate_hz']), '--sample-rate / mapping sample_rate_hz', None)
     else:
-        decl = _declared_rate(meta)
+        decl = _declared_rate(path, meta)
     if 'time' not in have and decl is None:
         raise MappingError(f'{path}: no time column ({m["columns"]["time"]!r}) and no sample rate declared '
                            f'(a "sample rate: N Hz" / "dt = X s" header line, or --sample-rate)')
