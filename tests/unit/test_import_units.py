@@ -274,8 +274,8 @@ def test_csv_unknown_units_and_contradictions_are_refused(tmp_path, capsys):
 def test_rate_from_rounded_stamps_is_exact_and_a_12hz_tone_stays_at_12hz(tmp_path, capsys):
     """Stamps at 4 decimals (a median step gives 256.016 Hz and moved the tone to 11.947 Hz): the
     rate is exactly 256 Hz and the analysed peak is 12 Hz within a line. Stamps at 3 decimals
-    over 16 samples allow several whole rates (250-257 Hz): refused, asking for a declared rate; with
-    --sample-rate 256 it imports; a declared 250 Hz the stamps exclude is refused."""
+    over 16 samples allow several whole rates (250-257 Hz): refused (exit 2), asking for a declared
+    rate; with --sample-rate 256 it imports; a declared 250 Hz the stamps exclude is refused (exit 2)."""
     from deltawing_bringup.run_analysis import analyse_run, read_run
     v = _signal()
     rows = ['time_s,velocity_mps'] + [f'{_fmt(k / FS, 4)},{float(x)!r}' for k, x in enumerate(v)]
@@ -289,12 +289,12 @@ def test_rate_from_rounded_stamps_is_exact_and_a_12hz_tone_stays_at_12hz(tmp_pat
     rows = ['time_s,velocity_mps'] + [f'{_fmt(k / FS, 3)},{float(x)!r}' for k, x in enumerate(v[:16])]
     (tmp_path / 'coarse.csv').write_text('\n'.join(rows) + '\n')
     code, _, err = _import(['--csv', str(tmp_path / 'coarse.csv'), '-o', str(tmp_path / 'b2')], capsys)
-    assert code == 1 and 'not determined exactly' in err and '--sample-rate' in err, err
+    assert code == 2 and 'not determined exactly' in err and '--sample-rate' in err, err
     code, _, err = _import(['--csv', str(tmp_path / 'coarse.csv'), '-o', str(tmp_path / 'b3'), '--sample-rate', '256'],
                            capsys)
     assert code == 0, err
     code, _, err = _import(['--csv', str(tmp_path / 'r.csv'), '-o', str(tmp_path / 'b4'), '--sample-rate', '250'], capsys)
-    assert code == 1 and 'not the declared 250 Hz' in err, err
+    assert code == 2 and 'not the declared 250 Hz' in err, err
 
 
 def test_declared_increment_and_no_time_column(tmp_path, capsys):
@@ -306,3 +306,130 @@ def test_declared_increment_and_no_time_column(tmp_path, capsys):
     code, _, err = _import(['--csv', str(tmp_path / 'd.csv'), '-o', str(tmp_path / 'bag')], capsys)
     assert code == 0, err
     _check(str(tmp_path / 'bag'), [v], [0])
+
+
+# --- audit 16: units in axis labels, wide lists, declared rates, suffixes, decimal commas ---------
+def test_uff_axis_labels_state_units_and_a_contradiction_with_164_is_refused(tmp_path, capsys):
+    """F1. UFF 58 record 8 has an axis label beside the units label (pyuff's ordinate_axis_lab /
+    abscissa_axis_lab). Reference: the analytic sine written by pyuff in mm/s, the unit stated only
+    in the axis label 'Velocity (mm/s)' (units label blank): with a 164 SI (m, so velocity m/s) the
+    file states two units, refused naming both (exit 2; was imported as m/s, 1000x); without 164 it
+    imports to the reference in m/s. An abscissa labelled 'Time (ms)' with the increment in ms
+    (3.90625) imports at exactly 256 Hz (was 0.256 Hz); one whose units label says s is refused."""
+    def relabel(s, **labs):
+        s.update(labs)
+        return s
+    ax = relabel(_58(_signal(), '', node=1, unit='mm/s'), ordinate_axis_lab='Velocity (mm/s)')
+    si = _write_uff(tmp_path / 'si.uff', [_164(1, 1.0), _geometry('m', 1), ax])
+    code, _, err = _import(['--uff', si, '-o', str(tmp_path / 'b1')], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "axis label 'Velocity (mm/s)'" in err and 'dataset 164' in err and 'Traceback' not in err, err
+    bare = _write_uff(tmp_path / 'bare.uff', [_geometry('m', 1), ax])
+    code, _, err = _import(['--uff', bare, '-o', str(tmp_path / 'b2'), '--unit', 'length=m'], capsys)
+    assert code == 0, err
+    _check(str(tmp_path / 'b2'), [_signal()])
+    ms = _58(_signal(), 'mm/s', node=1)
+    ms.update(abscissa_axis_lab='Time (ms)', abscissa_axis_units_lab='NONE', abscissa_inc=1e3 / FS,
+              x=np.arange(N) * 1e3 / FS)
+    path = _write_uff(tmp_path / 'ms.uff', [_164(5, 1000.0), _geometry('mm', 1), ms])
+    code, _, err = _import(['--uff', path, '-o', str(tmp_path / 'b3')], capsys)
+    assert code == 0, err
+    _check(str(tmp_path / 'b3'), [_signal()])
+    ms['abscissa_axis_units_lab'] = 's'
+    path = _write_uff(tmp_path / 'ms2.uff', [_164(5, 1000.0), _geometry('mm', 1), ms])
+    code, _, err = _import(['--uff', path, '-o', str(tmp_path / 'b4')], capsys)
+    assert code == 2 and "'Time (ms)'" in err and "units label 's'" in err and len(err.strip().splitlines()) == 1, err
+
+
+def _wide_rows(refs, delim=',', dec='.'):
+    rows = [delim.join(['time [s]', 'P001 [mm/s]', 'P002 [mm/s]'])]
+    for k in range(len(refs[0])):
+        rows.append(delim.join(f'{x:.10f}'.replace('.', dec) for x in (k / FS, refs[0][k] * 1e3, refs[1][k] * 1e3)))
+    return rows
+
+
+def test_wide_file_with_the_documented_column_list(tmp_path, capsys):
+    """F2. '--column velocity=P001,P002' (docs/replay.md's list form) on a wide file: two records,
+    P001 and P002, equal to the reference sines (printed to 10 decimals of mm/s); was refused 'no
+    file has the column'. A list naming a column the file lacks is refused (exit 2)."""
+    refs = _refs()[:2]
+    (tmp_path / 'w.csv').write_text('\n'.join(_wide_rows(refs)) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'w.csv'), '-o', str(tmp_path / 'b'),
+                            '--column', 'velocity=P001,P002'], capsys)
+    assert code == 0, err
+    recs, _, _ = from_bag(str(tmp_path / 'b'))
+    assert [r.scan_point_id for r in recs] == ['P001', 'P002']
+    for r, v in zip(recs, refs):
+        assert r.sample_rate_hz == FS
+        np.testing.assert_allclose(r.velocity_mps, v, atol=1e-13)
+    code, _, err = _import(['--csv', str(tmp_path / 'w.csv'), '-o', str(tmp_path / 'b2'),
+                            '--column', 'velocity=P001,P009'], capsys)
+    assert code == 2 and "'P009'" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_rounded_declared_increment_is_read_at_its_printed_precision(tmp_path, capsys):
+    """F3. 'dt = 0.0039 s' (1/256 s printed to 4 decimals: 253.16 to 259.74 Hz) over 3-decimal
+    stamps of a 256 Hz record: reference rate exactly 256 Hz (was refused, exit 1: 'not the
+    declared 256.41 Hz'). 'dt = 0.0041 s' (241.0 to 247.0 Hz) with the same stamps contradicts
+    them: refused naming both, exit 2."""
+    v = _signal(1024)
+    body = ['t [s],velocity [mm/s]'] + [f'{k / FS:.3f},{float(x * 1e3)!r}' for k, x in enumerate(v)]
+    (tmp_path / 'd.csv').write_text('# PSV export\n# dt = 0.0039 s\n' + '\n'.join(body) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'd.csv'), '-o', str(tmp_path / 'b'), '--record-samples', '1024'],
+                           capsys)
+    assert code == 0, err
+    _check(str(tmp_path / 'b'), [v])
+    (tmp_path / 'e.csv').write_text('# dt = 0.0041 s\n' + '\n'.join(body) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'e.csv'), '-o', str(tmp_path / 'b2')], capsys)
+    assert code == 2 and "'dt = 0.0041 s'" in err and '256.0' in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize('decl', ['Sample Rate [Hz]: 250', 'Sampling Rate (Hz) = 250', 'Fs: 250',
+                                  'Sampling frequency [kHz]: 0.25'])
+def test_vendor_rate_declarations_are_read_and_a_contradiction_refused(decl, tmp_path, capsys):
+    """F4. Vendor-style declarations of 250 Hz (unit in brackets before the colon, 'Sampling
+    Rate', 'Fs') over full-precision stamps of the 256 Hz reference: refused, naming the stamps'
+    256 Hz and the declaration (exit 2; 'Sample Rate [Hz]: 250' was ignored and 256 taken
+    silently). The same declaration saying 256 imports at exactly 256 Hz, from the header."""
+    v = _signal(600)
+    body = ['t [s],velocity [mm/s]'] + [f'{k / FS:.8f},{float(x * 1e3)!r}' for k, x in enumerate(v)]
+    (tmp_path / 'a.csv').write_text(f'# {decl}\n' + '\n'.join(body) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'a.csv'), '-o', str(tmp_path / 'b')], capsys)
+    assert code == 2 and 'not the declared 250 Hz' in err and '256.0000' in err and decl in err, err
+    ok = decl.replace('0.25', '0.256') if 'kHz' in decl else decl.replace('250', '256')
+    (tmp_path / 'o.csv').write_text(f'# {ok}\n' + '\n'.join(body) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'o.csv'), '-o', str(tmp_path / 'b2')], capsys)
+    assert code == 0, err
+    _check(str(tmp_path / 'b2'), [v])
+    assert f"file header '{ok}'" in from_bag(str(tmp_path / 'b2'))[2].custom_data['units_and_rates']
+
+
+@pytest.mark.parametrize('header', ['t_ms,velocity_mm_s', 't_ms,v_mm_s', 'time_ms,v_mm_s'])
+def test_millisecond_and_mm_per_s_name_suffixes(header, tmp_path, capsys):
+    """F5. docs/replay.md's name suffixes: 't_ms' / 'time_ms' (time in ms) with 'velocity_mm_s' /
+    'v_mm_s'; stamps 1000 k / 256 printed to 3 decimals of ms. Reference: the sine in m/s at exactly
+    256 Hz (was refused 'no time column')."""
+    v = _signal(600)
+    rows = [header] + [f'{1e3 * k / FS:.3f},{float(x * 1e3)!r}' for k, x in enumerate(v)]
+    (tmp_path / 's.csv').write_text('\n'.join(rows) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 's.csv'), '-o', str(tmp_path / 'b')], capsys)
+    assert code == 0, err
+    _check(str(tmp_path / 'b'), [v], [0])
+
+
+def test_semicolon_file_with_decimal_commas(tmp_path, capsys):
+    """F6. A European export: ';' between cells, ',' decimals, 'Sample rate: 256 Hz'. Reference: the
+    two sines printed to 10 decimals (was refused 'not a CSV file'). One cell with a decimal point
+    among them is refused in one line naming the line (exit 2)."""
+    refs = _refs()[:2]
+    rows = _wide_rows(refs, ';', ',')
+    (tmp_path / 'eu.csv').write_text('# Sample rate: 256 Hz\n' + '\n'.join(rows) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'eu.csv'), '-o', str(tmp_path / 'b')], capsys)
+    assert code == 0, err
+    for r, v in zip(from_bag(str(tmp_path / 'b'))[0], refs):
+        assert r.sample_rate_hz == FS
+        np.testing.assert_allclose(r.velocity_mps, v, atol=1e-13)
+    rows[5] = rows[5].replace(',', '.', 1)
+    (tmp_path / 'mix.csv').write_text('\n'.join(rows) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'mix.csv'), '-o', str(tmp_path / 'b2')], capsys)
+    assert code == 2 and 'mix.csv:6' in err and 'decimal point' in err and len(err.strip().splitlines()) == 1, err
