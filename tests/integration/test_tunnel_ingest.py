@@ -21,7 +21,7 @@ from deltawing_contract.chunks import gust_arrays
 from rigtest.procs import start, stop
 from rigtest.rig import rig
 
-SPEC = 'gust_angle=sine:10.24:0.0131 ldv_velocity=sine:10.24:0.05 airspeed=sine:0.1:0.5'
+SPEC = 'gust_angle=sine:10.24:0.0131 ldv_velocity=sine:10.24:0.05 other=sine:0.1:0.5'   # roles of the map's channels (pitot is 'other' here)
 DURATION = 6.0
 EMULATED = channel_map.load('channel_map_emulated.yaml')
 WRITER = os.path.join(os.path.dirname(__file__), 'peers', 'csv_daq_writer.py')

@@ -102,6 +102,15 @@ BAD = [
     ('flutter --no-such-option', '--no-such-option'),
     ('report', 'bag'),
     ('doctor extra', 'extra'),
+    # --- data tools (audit items 9-27): publish-test, replay, record, report, bag -------------------
+    ('publish-test --rate 0', '--rate'),
+    ('publish-test --rate nan', '--rate'),
+    ('publish-test --types Nope', '--types'),
+    ('publish-test --count -1', '--count'),
+    ('publish-test --count 0', '--count'),
+    ('publish-test --payload -1', '--payload'),
+    ('publish-test --wait-subscribers -1', '--wait-subscribers'),
+    # --- end of the data tools' block -----------------------------------------------------------
 ]
 
 
@@ -140,6 +149,18 @@ PROCESS_ONLY = [
     ('daq-sim --map channel_map_emulated.yaml --bag /no/such/bag', '/no/such/bag'),
     ('daq-sim --map channel_map_emulated.yaml --synthetic ldv_velocity=sine:10:0.05 --duration 1 --drop 2',
      'drop'),
+    # --- data tools (audit items 10, 11, 15): daq-sim and ingest, refused before ROS starts ------------
+    ('daq-sim --map channel_map_emulated.yaml --synthetic nosuchrole=sine:5:1 --duration 1', 'nosuchrole'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic gust_angle=sine:-5:1 --duration 1', 'F_HZ'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic gust_angle=sine:nan:1 --duration 1', 'F_HZ'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic gust_angle=sine:2000:1 --duration 1', 'Nyquist'),
+    ('daq-sim --map channel_map_emulated.yaml --synthetic gust_angle=sine:5:inf --duration 1', 'AMPLITUDE'),
+    ('daq-sim --map channel_map_emulated.yaml --bag {file} --port 0', '--port'),
+    ('ingest --map channel_map_emulated.yaml --csv /nonexistent/x.csv', '--csv'),
+    ('ingest --map channel_map_emulated.yaml --csv {file}', 'daq.source udp'),
+    ('ingest --map channel_map_emulated_topics.yaml --port 56001', 'daq.source topics'),
+    ('ingest --map channel_map_emulated.yaml --bind 999.1.1.1', '--bind'),
+    # --- end of the data tools' block -----------------------------------------------------------
 ]
 
 

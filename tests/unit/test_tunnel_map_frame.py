@@ -62,7 +62,7 @@ BAD = [
      'is outside the plate'),
     ('channels:\n  a: {role: gust_angle, index: 0, unit: deg, scale: 1.0}\n  b: {role: gust_angle, index: 1, unit: deg, '
      'scale: 1.0}', 'at most one gust_angle channel'),
-    ('channels:\n  a: {role: gust_angle, index: 7, unit: deg, scale: 1.0}', 'index 7 >= daq.n_channels = 3'),
+    ('channels:\n  a: {role: gust_angle, index: 7, unit: deg, scale: 1.0}', 'index 7 >= daq.n_channels = 1'),
     ('channels:\n  a: {role: gust_angle, index: 1, unit: deg, scale: 1.0}\n  b: {role: other, index: 1, unit: V, '
      'scale: 1.0}', 'two channels share an index'),
     ('channels:\n  a: {role: gust_angle, unit: deg, scale: 1.0}', 'source udp needs index'),
@@ -70,12 +70,17 @@ BAD = [
     ('channels:\n  a: {role: gust_angle, index: 0, unit: deg, scale: one}', 'channels.a.scale: must be a number'),
     ('channels: {}', 'the map names no channel'),
     ('channels:\n  a: {role: gust_angle, index: 0, unit: deg, scale: 1.0\n', 'not valid YAML'),
+    # cross-checks of the frame against the channels (audit item 27): a column nobody reads is refused
+    ('channels:\n  a: {role: gust_angle, index: 0, unit: deg, scale: 1.0}\n  b: {role: other, index: 1, unit: V, '
+     'scale: 1.0}\nN=3', ':2: daq: n_channels is 3 but channels lists 2'),
 ]
 
 
 @pytest.mark.parametrize('channels, words', BAD, ids=[w[:28] for _, w in BAD])
 def test_bad_maps_are_refused_with_file_line_and_key(channels, words, tmp_path):
-    text = 'name: t\ndaq: {sample_rate_hz: 2560.0, n_channels: 3, source: udp}\nairspeed_mps: 20.0\n' + channels + '\n'
+    channels, _, n = channels.partition('\nN=')   # n_channels: as many as the row lists, unless it says N=
+    n = int(n) if n else max(1, channels.count('role:'))
+    text = f'name: t\ndaq: {{sample_rate_hz: 2560.0, n_channels: {n}, source: udp}}\nairspeed_mps: 20.0\n' + channels + '\n'
     p = tmp_path / 'map.yaml'
     p.write_text(text)
     with pytest.raises((SettingsError, ValueError)) as e:

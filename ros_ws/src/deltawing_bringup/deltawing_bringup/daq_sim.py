@@ -49,7 +49,10 @@ class DaqSimNode(Node):
         else:
             if not p['duration_s']:
                 raise ValueError('daq_sim: synthetic signals need duration_s')
-            self.duration_s, self.signals = p['duration_s'], synthetic_signals(p['synthetic'])
+            try:
+                self.duration_s, self.signals = p['duration_s'], synthetic_signals(p['synthetic'], cmap)
+            except ValueError as exc:
+                raise ValueError(f'daq_sim: synthetic {exc}') from None
         daq = cmap.daq
         self.fs, self.block = daq['sample_rate_hz'], daq['block_samples']
         self.n_total = int(self.duration_s * self.fs)
@@ -136,14 +139,19 @@ def main(args=None):
 
 # --- ./rig daq-sim ------------------------------------------------------------------------------
 def add_arguments(parser):
+    from deltawing_contract import cli_types as T
     parser.add_argument('--map', required=True, help='channel map of the DAQ to emulate (docs/tunnel.md)')
     src = parser.add_mutually_exclusive_group(required=True)
     src.add_argument('--bag', help='a rig bag to play (gust and the response at the measurement point)')
-    src.add_argument('--synthetic', metavar='ROLE=sine:F:A ...', help='synthetic sines per channel role (SI amplitude)')
-    parser.add_argument('--duration', type=float, default=0.0, help='length to play [s] (0: the whole bag)')
-    parser.add_argument('--rate', type=float, default=1.0, help='times faster than real time')
+    src.add_argument('--synthetic', metavar="'ROLE=sine:F:A ...'",
+                     help='synthetic sines, one per channel role of the map: F in Hz, > 0 and below the '
+                          "DAQ's Nyquist frequency (daq.sample_rate_hz / 2), A the amplitude in SI units")
+    parser.add_argument('--duration', type=T.float_in('s', 0.0), default=0.0,
+                        help='length to play [s] (0: the whole bag; --synthetic needs it)')
+    parser.add_argument('--rate', type=T.float_in('x real time', 0.0, exclusive=True, maximum=1000.0), default=1.0,
+                        help='play speed, times real time (x), in (0, 1000]')
     parser.add_argument('--transport', choices=('udp', 'topics'), help='how datagrams go out (default: the map\'s daq.source)')
-    parser.add_argument('--port', type=int, help='UDP port to send to (default: the map\'s daq.port)')
+    parser.add_argument('--port', type=T.port, help='UDP port to send to, 1..65535 (default: the map\'s daq.port)')
     parser.add_argument('--drop', type=float, default=0.0, help='fraction of datagrams dropped')
     parser.add_argument('--duplicate', type=float, default=0.0, help='fraction of datagrams sent twice')
     parser.add_argument('--reorder', type=float, default=0.0, help='fraction of datagrams swapped with the next')
@@ -159,13 +167,19 @@ def run(args) -> int:
     import rclpy
     if args.domain_id is not None:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
+    cmap = channel_map.load(args.map)   # bad map or signals: one line, exit 2, before ROS starts
+    if args.synthetic:
+        try:
+            synthetic_signals(args.synthetic, cmap)
+        except ValueError as exc:
+            raise ValueError(f'--synthetic {exc}') from None
     overrides = {'map': args.map, 'bag': args.bag or '', 'synthetic': args.synthetic or '',
                  'duration_s': float(args.duration), 'rate': float(args.rate), 'drop': float(args.drop),
                  'duplicate': float(args.duplicate), 'reorder': float(args.reorder), 'drift_ppm': float(args.drift_ppm),
                  'noise_v': float(args.noise_v), 'seed': int(args.seed)}
     if args.transport:
         overrides['transport'] = args.transport
-    if args.port:
+    if args.port is not None:
         overrides['port'] = int(args.port)
     rclpy.init()
     try:

@@ -15,6 +15,7 @@ Lost samples are NaN at their own index. Parameters: deltawing_contract/paramete
 from __future__ import annotations
 
 import collections
+import os
 import socket
 import threading
 import time
@@ -76,6 +77,18 @@ class UdpReceiver:
         self.sock.close()
 
 
+def unused_options(cmap, port=None, bind=None, csv_path=None) -> str:
+    """Why an ingest option is refused for this map ('' if none): each source reads its own options
+    (udp: port, bind; csv: csv_path), and one the map's daq.source does not read is a mistake
+    (a --csv given to a UDP map would otherwise be ignored while the ingest listens on UDP)."""
+    src = cmap.daq['source']
+    for name, value, used_by in (('port', port, 'udp'), ('bind', bind, 'udp'), ('csv', csv_path, 'csv')):
+        if value not in (None, '') and src != used_by:
+            return (f'--{name} {value}: {cmap.path} has daq.source {src}, which does not read --{name} '
+                    f'(only source {used_by} does); change daq.source in the map to read {used_by}')
+    return ''
+
+
 class IngestNode(Node):
     NODE_NAME = 'ingest'
 
@@ -86,6 +99,9 @@ class IngestNode(Node):
             raise ValueError('ingest: no channel map given (parameter map, or ./rig ingest --map MAP.yaml)')
         self.cmap = cmap = channel_map.load(p['map'])
         daq = cmap.daq
+        why = unused_options(cmap, p['port'], p['bind'], p['csv_path'])
+        if why:
+            raise ValueError('ingest: ' + why.replace('--csv', 'csv_path').replace('--', ''))
         self.source = daq['source']
         self.idle_end_s, self.wait_timeout_s = p['idle_end_s'], p['wait_timeout_s']
         self.core = Ingest(cmap)
@@ -95,7 +111,11 @@ class IngestNode(Node):
         if self.source == 'udp':
             bind, port = p['bind'] or daq['bind'], p['port'] or daq['port']
             self.address = f'udp://{bind}:{port}'
-            self.udp = UdpReceiver(bind, port)
+            try:
+                self.udp = UdpReceiver(bind, port)
+            except OSError as exc:   # a bad address or a port in use: name both
+                raise ValueError(f'ingest: cannot listen on {self.address} (bind {bind}, port {port}): '
+                                 f'{exc.strerror or exc}') from None
         elif self.source == 'csv':
             path = p['csv_path'] or daq['csv_path']
             if not path:
@@ -298,17 +318,38 @@ def main(args=None):
 
 
 # --- ./rig ingest -------------------------------------------------------------------------------
+def _csv_to_follow(text):
+    """--csv: a file the DAQ program writes (it may not exist yet: the ingest waits for it), in a
+    directory that exists."""
+    from deltawing_contract.cli_types import OptionError
+    folder = os.path.dirname(os.path.abspath(text))
+    if os.path.isdir(text):
+        raise OptionError(f'{text}: is a directory, a CSV file expected')
+    if not os.path.isdir(folder):
+        raise OptionError(f'{text}: no such directory {folder}')
+    return text
+
+
 def add_arguments(parser):
-    parser.add_argument('--map', required=True, help='the channel map (docs/tunnel.md)')
-    parser.add_argument('--port', type=int, help='UDP port (default: the map\'s daq.port)')
-    parser.add_argument('--bind', help='UDP address (default: the map\'s daq.bind, 127.0.0.1)')
-    parser.add_argument('--csv', help='CSV file to follow (default: the map\'s daq.csv_path)')
-    parser.add_argument('--wait-timeout', type=float, default=0.0, help='FAULT after this long without data [s]; 0 = wait')
+    from deltawing_contract import cli_types as T
+    parser.add_argument('--map', required=True, help='the channel map (docs/tunnel.md); its daq.source says what is read')
+    parser.add_argument('--port', type=T.port, help="UDP port, 1..65535; only for a map of daq.source udp "
+                                                    "(default: the map's daq.port)")
+    parser.add_argument('--bind', type=T.bind_address, help="UDP listen address, an IP of this machine; only for a map "
+                                                            "of daq.source udp (default: the map's daq.bind, 127.0.0.1)")
+    parser.add_argument('--csv', type=_csv_to_follow,
+                        help="CSV file to follow (it may appear later; its directory must exist); only for a map of daq.source csv, refused for a udp or topics map "
+                             "(default: the map's daq.csv_path)")
+    parser.add_argument('--wait-timeout', type=T.float_in('s', 0.0), default=0.0,
+                        help='FAULT after this long without data [s]; 0 = wait')
     parser.add_argument('--domain-id', help='ROS_DOMAIN_ID to publish on (default: $ROS_DOMAIN_ID, else 0)')
 
 
 def run(args) -> int:
-    import os
+    cmap = channel_map.load(args.map)   # a bad map or an option it does not read: one line, exit 2, no ROS
+    why = unused_options(cmap, args.port, args.bind, args.csv)
+    if why:
+        raise ValueError(why)
     if args.domain_id is not None:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
     ros = ['--ros-args', '-p', f'map:={args.map}', '-p', f'wait_timeout_s:={float(args.wait_timeout)}']

@@ -34,13 +34,25 @@ def sample(cls, index, payload):
     return msg
 
 
+def _types(text):
+    """A message type of TYPES (a typo refused before anything starts)."""
+    from deltawing_contract.cli_types import OptionError
+    if text not in TYPES:
+        raise OptionError(f'{text!r} is not a rig message type (known: {", ".join(TYPES)})')
+    return text
+
+
 def add_arguments(parser):
-    parser.add_argument('--rate', type=float, default=50.0, help='messages per second per topic')
-    parser.add_argument('--count', type=int, default=100, help='messages per topic')
-    parser.add_argument('--payload', type=int, default=64, help='float64 values per array field')
-    parser.add_argument('--types', nargs='*', default=TYPES, help='message types to publish')
-    parser.add_argument('--wait-subscribers', type=float, default=5.0,
-                        help='wait up to this long [s] for a subscriber on every topic first')
+    from deltawing_contract import cli_types as T
+    parser.add_argument('--rate', type=T.float_in('Hz', 0.0, exclusive=True, maximum=10000.0), default=50.0,
+                        help='messages per second per topic [Hz], > 0, at most 10000')
+    parser.add_argument('--count', type=T.positive_int, default=100, help='messages per topic, >= 1')
+    parser.add_argument('--payload', type=T.int_in(0, 1 << 20, 'values'), default=64,
+                        help='float64 values per array field, 0..1048576')
+    parser.add_argument('--types', nargs='+', type=_types, default=TYPES, metavar='TYPE',
+                        help=f'message types to publish, of: {" ".join(TYPES)} (default: all)')
+    parser.add_argument('--wait-subscribers', type=T.float_in('s', 0.0), default=5.0,
+                        help='wait up to this long [s] (>= 0) for a subscriber on every topic first')
 
 
 def run(args) -> int:

@@ -79,6 +79,9 @@ def _one_gust(v):
         return 'channels', f'two channels share an index ({sorted(idx)})'
     if 'airspeed' not in roles and v['airspeed_mps'] is None:
         return 'airspeed_mps', 'no airspeed channel: give the run\'s nominal airspeed_mps (GustChunk carries U)'
+    if v['daq']['n_channels'] != len(roles):   # a frame column nobody reads is a map that forgot a channel
+        return 'daq', (f"n_channels is {v['daq']['n_channels']} but channels lists {len(roles)}: every channel of "
+                       f"the frame needs an entry (give an unused one role: other, unit: V, scale: 1.0)")
     return None
 
 

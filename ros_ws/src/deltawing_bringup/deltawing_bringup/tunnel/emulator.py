@@ -45,16 +45,36 @@ def signals_from_bag(bag, cmap):
     return float(duration), out
 
 
-def synthetic_signals(spec: str):
-    """'ROLE=sine:F_HZ:AMPLITUDE ...' (SI amplitude) -> {role: callable}; ValueError if malformed."""
+def synthetic_signals(spec: str, cmap=None):
+    """'ROLE=sine:F_HZ:AMPLITUDE ...' (SI amplitude) -> {role: callable}; ValueError naming the item
+    if malformed. With the channel map: each ROLE must be a role of one of its channels, F_HZ in
+    (0, Nyquist of daq.sample_rate_hz), AMPLITUDE finite (a sine nobody would see is refused)."""
+    import math
     out = {}
+    roles = sorted({c.role for c in cmap.channels}) if cmap is not None else None
     for item in spec.split():
         role, _, wave = item.partition('=')
         parts = wave.split(':')
         if not role or len(parts) != 3 or parts[0] != 'sine':
-            raise ValueError(f"synthetic {item!r}: expected ROLE=sine:F_HZ:AMPLITUDE")
-        f, a = float(parts[1]), float(parts[2])
+            raise ValueError(f"{item!r}: expected ROLE=sine:F_HZ:AMPLITUDE")
+        try:
+            f, a = float(parts[1]), float(parts[2])
+        except ValueError:
+            raise ValueError(f'{item!r}: F_HZ and AMPLITUDE must be numbers (ROLE=sine:F_HZ:AMPLITUDE)') from None
+        if roles is not None and role not in roles:
+            raise ValueError(f'{item!r}: {role!r} is not a role of a channel of {cmap.path} (its roles: '
+                             f'{", ".join(roles)})')
+        nyquist = cmap.daq['sample_rate_hz'] / 2 if cmap is not None else math.inf
+        if not (math.isfinite(f) and 0 < f < nyquist):
+            raise ValueError(f'{item!r}: F_HZ must be > 0 Hz and below the Nyquist frequency of the DAQ '
+                             f'({nyquist:g} Hz), got {parts[1]} Hz')
+        if not math.isfinite(a):
+            raise ValueError(f'{item!r}: AMPLITUDE must be a finite number (SI), got {parts[2]}')
+        if role in out:
+            raise ValueError(f'{item!r}: role {role} given twice')
         out[role] = lambda t, f=f, a=a: a * np.sin(2 * np.pi * f * np.asarray(t, float))
+    if not out:
+        raise ValueError("no signal given: expected ROLE=sine:F_HZ:AMPLITUDE ...")
     return out
 
 
