@@ -81,6 +81,12 @@ def test_runs_as_a_module():
      ':3: amplitude_table.frequency_hz: must have one frequency per amplitude (1), got 2'),
     ('mode: harmonic\namplitude_deg: 0.5\namplitude_rad: 0.01\n', ':3: amplitude_rad: give either'),
     ('mode: harmonic\nphase_deg: [0.0\n', ':3: not valid YAML'),
+    # the small-angle range of the gust model (validation.SMALL_ANGLE_LIMIT_RAD) as a range of the file
+    ('mode: harmonic\nfrequency_hz: 10.0\namplitude_deg: 45\n',
+     ':3: amplitude_deg: 45 deg is beyond small-angle validity (limit 10 deg)'),
+    ('mode: one-cosine\namplitude_rad: 0.5\n', ':2: amplitude_rad: 0.5 rad is beyond small-angle validity'),
+    ('mode: rsc-sweep\namplitude_table:\n  frequency_hz: [1.0, 2.0]\n  amplitude_deg: [0.8, 12]\n',
+     ':4: amplitude_table.amplitude_deg: [1] = 12 deg is beyond small-angle validity'),
 ])
 def test_bad_gust_files_name_file_line_and_key(tmp_path, capsys, text, where):
     """Reference: issue 13 item 3: a gust config with an unknown key, a wrong type or a bad value

@@ -61,8 +61,30 @@ def _field(key: str, default):
         return FloatList(min=0.0)
     if key.startswith('phase'):
         return Float(unit=_unit(key))
+    if key in ('amplitude_deg', 'amplitude_rad'):
+        return Float(min=0.0, optional=default is None, unit=_unit(key), check=_small_angle(key))
     positive = ('duration_s', 'period_s', 'scale_length_m', 'source_rate_hz', 'gradient_length_m')
     return Float(min=0.0, min_exclusive=key in positive, optional=default is None, unit=_unit(key))
+
+
+def _small_angle(key: str):
+    """Field check of a gust angle amplitude (a number or a list, in the key's unit): within the
+    small-angle validity of the gust model (validation.SMALL_ANGLE_LIMIT_RAD), so a file's range
+    error names its file, line and key like every other setting."""
+    import math
+
+    from gust_generator.validation import SMALL_ANGLE_LIMIT_RAD
+    to_deg = (lambda v: v) if key.endswith('_deg') else math.degrees
+    limit = math.degrees(SMALL_ANGLE_LIMIT_RAD)
+
+    def check(value):
+        for i, v in enumerate(value if isinstance(value, list) else [value]):
+            if to_deg(v) > limit * (1 + 1e-12):
+                at = f'[{i}] = ' if isinstance(value, list) else ''
+                return (f'{at}{v:g} {_unit(key)} is beyond small-angle validity '
+                        f'(limit {limit:g} deg)')
+        return None
+    return check
 
 
 def _unit(key: str) -> str:
@@ -84,8 +106,10 @@ def mode_schema(mode: str):
     for key, default in {**factory.COMMON, **factory.DEFAULTS[mode]}.items():
         if key == 'amplitude_table':
             table = {'frequency_hz': FloatList(min=0.0, min_length=1, unit='Hz'),
-                     'amplitude_deg': FloatList(min=0.0, min_length=1, default=None, unit='deg'),
-                     'amplitude_rad': FloatList(min=0.0, min_length=1, default=None, unit='rad')}
+                     'amplitude_deg': FloatList(min=0.0, min_length=1, default=None, unit='deg',
+                                                check=_small_angle('amplitude_deg')),
+                     'amplitude_rad': FloatList(min=0.0, min_length=1, default=None, unit='rad',
+                                                check=_small_angle('amplitude_rad'))}
             fields[key] = Schema(table, checks=(_one_of('amplitude_deg', 'amplitude_rad'),
                                                 _same_length), optional=True)
             continue
