@@ -3,6 +3,7 @@ starts, with exit 2 and one line naming the file and line (or the option) and th
 Reference: the contract's parameter tables (deltawing_contract/parameters.py) and the config
 files' own loaders; 'nothing started' is checked by making any process start fail the test."""
 import argparse
+import os
 import subprocess
 import textwrap
 
@@ -102,6 +103,22 @@ BAD_FILES = [
     ('name: x\nnodes:\n  gust_generator: {}\ntimeline:\n  - {at_s: 1.0, action: explode}\n', "unknown action 'explode'"),
     ('name: x\nnodes:\n  replay: {}\n', 'the bag to replay is not given'),
     ('name: x\nnodes:\n  replay:\n    parameters: {bag: /no/such/bag}\n', 'no such bag /no/such/bag'),
+    # audit 17: a module python -m cannot find, refused before anything starts (was: the others ran)
+    ('name: x\nnodes:\n  vibrometer: {}\n  other:\n    module: no.such.module\n',
+     "bad.yaml:5: nodes.other.module: no Python module 'no.such.module' can be found"),
+    ('name: x\nnodes:\n  other:\n    module: 3\n', 'bad.yaml:4: nodes.other.module: must be a Python module name'),
+    # audit 20: booleans are booleans (the string 'false' was taken as true)
+    ('name: x\nnodes:\n  vibrometer:\n    required: "false"\n',
+     "bad.yaml:4: nodes.vibrometer.required: must be true or false, got str 'false'"),
+    # audit 21: a key given twice at any level, both lines named (PyYAML keeps the last silently)
+    ('name: x\nnodes:\n  delta_wing_sim:\n    parameters:\n      form: rom\n      form: full\n',
+     "bad.yaml:6: nodes.delta_wing_sim.parameters.form: duplicate key 'form' (first given on line 5)"),
+    ('name: x\nnodes:\n  vibrometer: {}\ntimeline:\n  - {at_s: 1.0, action: stop, at_s: 2.0}\n',
+     "bad.yaml:5: timeline[0].at_s: duplicate key 'at_s' (first given on line 5)"),
+    ('name: x\nname: y\nnodes:\n  vibrometer: {}\n', "bad.yaml:2: name: duplicate key 'name' (first given on line 1)"),
+    # audit 22: a null where the parameter has a default (was a leaked TypeError under another key)
+    ('name: x\nnodes:\n  delta_wing_sim:\n    parameters:\n      airspeed_mps: null\n',
+     'bad.yaml:5: nodes.delta_wing_sim.parameters.airspeed_mps: must not be null'),
 ]
 
 
@@ -114,8 +131,20 @@ def test_bad_scenario_files_are_refused(text, words, tmp_path, capsys, monkeypat
 
 
 BAD_OPTIONS = [
-    (['--set', 'delta_wing_sim.airspeed_mps=-3'], '--set delta_wing_sim.airspeed_mps=-3: nodes.'),
-    (['--set', 'delta_wing_sim.airspeed_mpz=30'], 'airspeed_mpz: unknown parameter'),
+    # audit 23: a --set's error names the --set and its own reason (was the derived gust_generator key)
+    (['--set', 'delta_wing_sim.airspeed_mps=-3'], 'rig launch: --set delta_wing_sim.airspeed_mps=-3: must be in (0, 60]'),
+    (['--set', 'delta_wing_sim.airspeed_mps=abc'],
+     "rig launch: --set delta_wing_sim.airspeed_mps=abc: must be a number [m/s], got 'abc'"),
+    (['--set', 'delta_wing_sim.airspeed_mps=-1'], 'rig launch: --set delta_wing_sim.airspeed_mps=-1: must be in (0, 60]'),
+    (['--set', 'delta_wing_sim.airspeed_mpz=30'],
+     "rig launch: --set delta_wing_sim.airspeed_mpz=30: unknown parameter 'airspeed_mpz' of delta_wing_sim"),
+    # audit 22: an empty value (was None, a leaked TypeError blamed on the gust config's line)
+    (['--set', 'delta_wing_sim.airspeed_mps='], 'rig launch: --set delta_wing_sim.airspeed_mps=: empty value'),
+    (['--set', 'delta_wing_sim.airspeed_mps=null'], 'rig launch: --set delta_wing_sim.airspeed_mps=null: must not be null'),
+    # audit 18: outputs probed before anything starts (root passes os.access on /proc)
+    (['--dashboard', '/proc/x.rrd'], 'rig launch: --dashboard /proc/x.rrd: nodes.rerun_bridge.parameters.save: cannot write'),
+    (['--log-dir', '/proc/x'], 'rig launch: --log-dir /proc/x: cannot write there'),
+    (['--record', '/proc/x/bag'], 'rig launch: --record /proc/x/bag: cannot write into /proc'),
     (['--set', 'plant.airspeed_mps=30'], "no node 'plant'"),
     (['--set', 'airspeed_mps'], 'expected NODE.PARAM=VALUE'),
     (['--set', 'vibrometer.seed=[unclosed'], 'value is not YAML'),
@@ -183,3 +212,58 @@ def test_a_follow_mode_refuses_what_does_not_apply(tmp_path, node, params, key):
     path.write_text(f'name: t\nnodes:\n  {node}:\n    parameters: {params}\n')
     with pytest.raises(ScenarioError, match=f'{key}: does not apply with'):
         validate(load(str(path)))
+
+
+def test_a_bad_file_value_is_refused_even_under_a_set(tmp_path, capsys, monkeypatch):
+    """Audit 29: the file must be valid on its own (duration_s: -4 with --set ...duration_s=1 ran, rc 0)."""
+    path = _scenario(tmp_path, gust_generator="{config_file: harmonic.yaml, airspeed_mps: 20.0, duration_s: -4}")
+    code, err = _refused([str(path), '--set', 'gust_generator.duration_s=1'], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith(f'rig launch: {path}:4: nodes.gust_generator.parameters.duration_s: must be in [0'), err
+
+
+SCENARIOS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                         'ros_ws/src/deltawing_bringup/scenarios')
+
+
+@pytest.mark.parametrize('scenario, node', [('plantless_replay.yaml', 'replay'), ('tunnel_ingest_udp.yaml', 'daq_sim')])
+@pytest.mark.parametrize('junk', ['text', 'empty_dir', 'dir_of_text'])
+def test_a_bag_parameter_must_name_an_mcap_bag(tmp_path, capsys, monkeypatch, scenario, node, junk):
+    """Audit 19: --set replay.bag=JUNK (a text file, an empty directory) started the replay, which then
+    failed 'not an MCAP file'; now the magic bytes of every file of the bag are read first."""
+    bag = tmp_path / 'junk'
+    if junk == 'text':
+        bag.write_text('not a bag\n')
+    else:
+        bag.mkdir()
+        if junk == 'dir_of_text':
+            (bag / 'junk_0.mcap').write_text('not a bag\n')
+    given = f'{node}.bag={bag}'
+    code, err = _refused([os.path.join(SCENARIOS, scenario), '--set', given], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith(f'rig launch: --set {given}: nodes.{node}.parameters.bag: not a bag: '), err
+    assert ('no .mcap files' if junk == 'empty_dir' else 'is not an MCAP file') in err[0], err
+
+
+def test_a_gust_config_file_out_of_range_names_its_line(tmp_path, capsys, monkeypatch):
+    """Audit 28: amplitude_deg: 45 in a gust config given by --set gust_generator.config_file= was
+    refused with no file, line or key."""
+    gust = tmp_path / 'g.yaml'
+    gust.write_text('mode: harmonic\nfrequency_hz: 10.0\namplitude_deg: 45\n')
+    given = f'gust_generator.config_file={gust}'
+    code, err = _refused([str(_scenario(tmp_path)), '--set', given], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith(f'rig launch: --set {given}: nodes.gust_generator.parameters.config_file: gust '
+                             f'config: {gust}:3: amplitude_deg: 45 deg is beyond small-angle validity'), err
+
+
+def test_a_module_is_looked_up_without_importing_it():
+    """Audit 17: python -m MODULE must find the module; the check imports nothing (no ROS)."""
+    import sys
+
+    from deltawing_bringup.launch.validate import _module_found
+    before = set(sys.modules)
+    assert _module_found('delta_wing_sim.node') and _module_found('deltawing_bringup.rerun_bridge')
+    assert not _module_found('no.such.module') and not _module_found('delta_wing_sim.no_node')
+    assert not _module_found('a b') and not _module_found('')
+    assert 'delta_wing_sim.node' not in set(sys.modules) - before and 'rclpy' not in set(sys.modules) - before

@@ -53,10 +53,12 @@ def test_scenario_loads_and_names_existing_files(path):
 def test_scenario_passes_the_launchers_whole_validation(path, tmp_path):
     """Reference: launch/validate.py, what the launcher checks before it starts anything (every
     parameter against the contract's tables, config files loaded by the nodes' own code). The
-    plant-less and tunnel-ingest profiles need a bag: one (an empty directory) is given as a user
-    would with --set."""
+    plant-less and tunnel-ingest profiles need a bag: one (a directory with an .mcap file, of which
+    the launcher reads the magic bytes) is given as a user would with --set."""
     from deltawing_bringup.launch.validate import validate
     sc = load(path)
+    from deltawing_bringup.bag.reader import MAGIC
+    (tmp_path / 'bag_0.mcap').write_bytes(MAGIC)
     for n in sc.nodes:
         if n.name in ('replay', 'daq_sim'):
             n.parameters['bag'] = str(tmp_path)   # the profile's --set NODE.bag=BAG (a fresh clone has no out/)

@@ -1,8 +1,10 @@
 """`./rig launch SCENARIO.yaml [--live] [--record BAG]`: run the rig's nodes as processes.
 
-Before anything starts, the whole scenario is checked (launch/validate.py: every node parameter
-against the contract's tables, every config file, the shared airspeed, the timeline, the
-recording path) and refused with file, line and key: exit 2, nothing started.
+Before anything starts, the whole scenario is checked (launch/validate.py: every node's module
+can be found, every parameter against the contract's tables (the file's own values too, under a
+--set), every config file, channel map and bag a parameter names, the shared airspeed, the
+timeline, the --record, --dashboard FILE.rrd and --log-dir paths, probed writable) and refused with
+file, line and key (or the --set / option given): exit 2, nothing started.
 Every node is its own process (`python -m MODULE --ros-args --params-file ...`) in its own process
 group, on ROS_DOMAIN_ID (--domain-id, else $ROS_DOMAIN_ID, else a free private one) with
 localhost-only discovery; a domain other participants already use is refused (an asked-for one)
@@ -333,15 +335,20 @@ def _last_line(text):
 def add_arguments(parser):
     parser.add_argument('scenario', help='scenario YAML file (see scenarios/)')
     parser.add_argument('--live', action='store_true', help='pace to wall-clock time (as in the tunnel)')
-    parser.add_argument('--record', metavar='BAG', help='record every topic to this rosbag2/MCAP bag')
+    parser.add_argument('--record', metavar='BAG', help='record every topic to this new rosbag2/MCAP bag directory (its '
+                        'parent must be writable; default: not recorded)')
     parser.add_argument('--domain-id', metavar='N', help='ROS_DOMAIN_ID, 0..101 (default: $ROS_DOMAIN_ID if set, '
                         'else a free private one)')
-    parser.add_argument('--log-dir', help='where node logs go (default: a new temp dir)')
+    parser.add_argument('--log-dir', metavar='DIR', help='where node logs go; made if missing, must be writable '
+                        '(default: a new temp dir)')
     parser.add_argument('--dashboard', action='append', nargs='?', const='serve', metavar='serve|spawn|FILE.rrd',
                         help='add the Rerun bridge: serve (gRPC + web viewer, the default), spawn, or save to '
-                             'FILE.rrd; may be given more than once')
+                             'FILE.rrd (its directory must be writable); may be given more than once '
+                             '(default: no dashboard)')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
-                        help='override a node parameter (YAML value), e.g. replay.bag=out/demo/bag')
+                        help='override a node parameter (a YAML value, not empty, in the unit of the '
+                             'parameter table deltawing_contract/parameters.py; default: the scenario\'s), '
+                             'e.g. replay.bag=out/demo/bag; may be given more than once')
 
 
 def _apply_overrides(scenario, items):
@@ -368,11 +375,17 @@ def _apply_overrides(scenario, items):
         if node not in nodes:
             raise ScenarioError(f'--set {item!r}: no node {node!r} in {scenario.path} '
                                 f'(nodes: {", ".join(nodes)})')
+        if not value.strip():
+            raise ScenarioError(f'--set {given}: empty value; give NODE.PARAM=VALUE (a string parameter '
+                                f"left empty: NODE.PARAM='')")
         try:
-            nodes[node].parameters[param] = yaml.safe_load(value)
-            nodes[node].where[param] = f'--set {given}'
+            parsed = yaml.safe_load(value)
         except yaml.YAMLError as exc:
             raise ScenarioError(f'--set {item!r}: value is not YAML: {getattr(exc, "problem", None) or exc}') from None
+        nodes[node].parameters[param] = parsed
+        nodes[node].where[param] = f'--set {given}'
+        if item == given:   # the user's own --set (checked on its own first, validate.py)
+            scenario.overrides.append((given, node, param, parsed))
 
 
 def _add_dashboard(scenario, outputs):
@@ -389,6 +402,7 @@ def _add_dashboard(scenario, outputs):
             spec.parameters[out] = True
         elif out.endswith('.rrd'):
             spec.parameters['save'] = os.path.abspath(out)
+            spec.where['save'] = f'--dashboard {out}'
         else:
             raise ScenarioError(f'--dashboard {out!r}: expected serve, spawn or a FILE.rrd')
 
@@ -402,6 +416,12 @@ def run(args) -> int:
         _add_dashboard(scenario, args.dashboard or [])
         _apply_overrides(scenario, args.set)
         validate(scenario, args.record)
+        if args.log_dir:
+            from deltawing_contract.cli_types import output_dir
+            try:
+                output_dir(args.log_dir)
+            except ValueError as exc:
+                raise ScenarioError(f'--log-dir {exc}') from None
     except (ScenarioError, ValueError) as exc:
         print(f'rig launch: {exc}', file=sys.stderr)
         return 2

@@ -54,6 +54,9 @@ class NodeSpec:
     parameters: dict = field(default_factory=dict)
     required: bool = True
     where: dict = field(default_factory=dict)   # parameter -> 'file:line' (or '--set') it was given at
+    file_parameters: dict = field(default_factory=dict)   # the parameters as the file gives them (before --set)
+    file_where: dict = field(default_factory=dict)        # parameter -> 'file:line' in the file
+    module_where: str = ''                                # 'file:line' of module: (or of the node)
 
 
 @dataclass
@@ -74,6 +77,7 @@ class Scenario:
     duration_s: float | None = None
     stop_when: str = 'end_of_stream'
     description: str = ''
+    overrides: list = field(default_factory=list)   # (option as given, node, parameter, value) of each --set
 
 
 def _plain(node):
@@ -84,6 +88,24 @@ def _plain(node):
 def _err(path, node, msg):
     line = node.start_mark.line + 1 if node is not None else '?'
     return ScenarioError(f'{path}:{line}: {msg}')
+
+
+def _no_duplicates(path, node, where='the scenario'):
+    """Refuse a key given twice in any mapping of the document (PyYAML keeps the last silently),
+    naming both lines."""
+    if isinstance(node, yaml.MappingNode):
+        seen = {}
+        for k, v in node.value:
+            key = _plain(k) if isinstance(k, yaml.ScalarNode) else None
+            inner = where if key is None else key if where == 'the scenario' else f'{where}.{key}'
+            if key is not None:
+                if key in seen:
+                    raise _err(path, k, f'{inner}: duplicate key {key!r} (first given on line {seen[key]})')
+                seen[key] = k.start_mark.line + 1
+            _no_duplicates(path, v, inner)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _no_duplicates(path, item, f'{where}[{i}]')
 
 
 def _mapping(path, node, what):
@@ -121,6 +143,7 @@ def load(path) -> Scenario:
         raise ScenarioError(f'{path}:{line}: not valid YAML: {getattr(exc, "problem", exc)}') from None
     if root is None:
         raise ScenarioError(f'{path}:1: empty scenario file')
+    _no_duplicates(path, root)
     top = _mapping(path, root, 'the scenario')
     for key, (knode, _) in top.items():
         if key not in TOP_KEYS:
@@ -153,14 +176,22 @@ def load(path) -> Scenario:
         if module is None:
             raise _err(path, knode, f'unknown node {nname!r} (known: {", ".join(NODE_MODULES)}); '
                                     f'give module: to run another one')
+        if not isinstance(module, str) or not module.strip():
+            raise _err(path, settings['module'][1], f'nodes.{nname}.module: must be a Python module name '
+                                                    f'(run as python -m MODULE), got {module!r}')
         params = _plain(settings['parameters'][1]) if 'parameters' in settings else {}
         if not isinstance(params, dict):
             raise _err(path, settings['parameters'][1], f'parameters of {nname!r} must be a mapping')
-        required = bool(_plain(settings['required'][1])) if 'required' in settings else True
+        required = _plain(settings['required'][1]) if 'required' in settings else True
+        if not isinstance(required, bool):
+            raise _err(path, settings['required'][1], f'nodes.{nname}.required: must be true or false, '
+                                                      f'got {type(required).__name__} {required!r}')
         where = {'': f'{path}:{knode.start_mark.line + 1}'}
         if 'parameters' in settings and isinstance(settings['parameters'][1], yaml.MappingNode):
             where.update({_plain(k): f'{path}:{k.start_mark.line + 1}' for k, _ in settings['parameters'][1].value})
-        nodes.append(NodeSpec(nname, module, params, required, where))
+        module_where = f'{path}:{settings["module"][1].start_mark.line + 1}' if 'module' in settings else where['']
+        nodes.append(NodeSpec(nname, module, params, required, where, file_parameters=dict(params),
+                              file_where=dict(where), module_where=module_where))
 
     timeline = []
     if 'timeline' in top:

@@ -1,14 +1,18 @@
 """Everything about a scenario that can be checked before any process starts (no ROS).
 
-Every node parameter against that node's table (deltawing_contract/parameters.py: name, type,
-range), every config file a node will read (loaded by the same library code the node uses), the
-airspeed the generator and the plant must share, the timeline's values and the recording path. The
-first problem is raised as a ScenarioError naming the file and line (or the --set option) and the
-key, so the launcher refuses the scenario and starts nothing.
+Every node's module (found, not imported), every node parameter against that node's table
+(deltawing_contract/parameters.py: name, type, range; the values the file gives are checked on
+their own too, so a --set over a bad one does not hide it, and every --set against its own node
+first, so its error names the --set), every config file and channel map a node will read (loaded
+by the same library code the node uses), every bag (its files' MCAP magic bytes), the airspeed the
+generator and the plant must share, the timeline's values and the output paths (probed by writing).
+The first problem is raised as a ScenarioError naming the file and line (or the --set option) and
+the key, so the launcher refuses the scenario and starts nothing.
 """
 from __future__ import annotations
 
 import os
+import sys
 
 from deltawing_contract import parameters
 from deltawing_contract.limits import airspeed_error
@@ -93,11 +97,31 @@ def _vibrometer(spec, p):
     _loads('vibrometer config', spec, 'config_file', build)
 
 
+def _bag(spec, p):
+    """A bag parameter names a bag: a directory of .mcap files or one .mcap file, each starting with
+    the MCAP magic bytes (the node's own reader, bag/reader.py, would refuse it only once started)."""
+    from ..bag.reader import MAGIC, BagError, mcap_files
+    bag = p['bag']
+    if not os.path.exists(bag):
+        raise _fail(spec, 'bag', f'no such bag {bag}')
+    try:
+        files = mcap_files(bag)
+    except BagError as exc:
+        raise _fail(spec, 'bag', f'not a bag: {exc}') from None
+    for name in files:
+        try:
+            with open(name, 'rb') as f:
+                head = f.read(len(MAGIC))
+        except OSError as exc:
+            raise _fail(spec, 'bag', f'{name}: cannot read: {exc.strerror or exc}') from None
+        if head != MAGIC:
+            raise _fail(spec, 'bag', f'not a bag: {name} is not an MCAP file (bad magic bytes {head!r})')
+
+
 def _replay(spec, p):
     if not p['bag']:
         raise _fail(spec, 'bag', 'the bag to replay is not given (e.g. --set replay.bag=out/demo/bag)')
-    if not os.path.exists(p['bag']):
-        raise _fail(spec, 'bag', f'no such bag {p["bag"]}')
+    _bag(spec, p)
 
 
 def _bridge(spec, p):
@@ -106,9 +130,11 @@ def _bridge(spec, p):
     if p['save']:
         if not p['save'].endswith('.rrd'):
             raise _fail(spec, 'save', f'must name an .rrd file, got {p["save"]!r}')
-        parent = os.path.dirname(os.path.abspath(p['save']))
-        if not os.path.isdir(parent) or not os.access(parent, os.W_OK):
-            raise _fail(spec, 'save', f'cannot write into {parent}')
+        from deltawing_contract.cli_types import output_file
+        try:   # probed by writing there (root passes os.access on /proc)
+            output_file('.rrd')(p['save'])
+        except ValueError as exc:
+            raise _fail(spec, 'save', f'cannot write the dashboard file: {exc}') from None
 
 
 def _channel_map(spec, p):
@@ -120,14 +146,21 @@ def _channel_map(spec, p):
 
 def _ingest(spec, p):
     _channel_map(spec, p)
+    csv = p['csv_path']
+    if csv:   # the ingest tails the file (it may appear after the start): a file in an existing directory
+        if os.path.isdir(csv):
+            raise _fail(spec, 'csv_path', f'{csv} is a directory, a CSV file expected')
+        parent = os.path.dirname(os.path.abspath(csv))
+        if not os.path.isdir(parent):
+            raise _fail(spec, 'csv_path', f'no such directory {parent} (the CSV file is followed there)')
 
 
 def _daq_sim(spec, p):
     _channel_map(spec, p)
     if bool(p['bag']) == bool(p['synthetic']):
         raise _fail(spec, 'bag', 'give the bag to play (e.g. --set daq_sim.bag=out/demo/bag) or synthetic signals')
-    if p['bag'] and not os.path.exists(p['bag']):
-        raise _fail(spec, 'bag', f'no such bag {p["bag"]}')
+    if p['bag']:
+        _bag(spec, p)
     if p['synthetic']:
         from ..tunnel.emulator import synthetic_signals
         _loads('synthetic signals', spec, 'synthetic', lambda: synthetic_signals(p['synthetic']))
@@ -162,16 +195,96 @@ def check_record_path(record) -> None:
         existing = os.path.dirname(existing)
     if not os.path.isdir(existing):
         raise ScenarioError(f'--record {record}: {existing} is a file, not a directory')
-    if not os.access(existing, os.W_OK) or existing.startswith('/proc'):
-        raise ScenarioError(f'--record {record}: cannot write into {existing}')
+    from deltawing_contract.cli_types import output_dir
+    try:   # probed by writing a file there (root passes os.access on /proc)
+        output_dir(existing)
+    except ValueError:
+        raise ScenarioError(f'--record {record}: cannot write into {existing}') from None
+
+
+def _module_found(module) -> bool:
+    """Whether `python -m MODULE` finds MODULE, without importing it or its packages (no ROS)."""
+    import importlib.machinery
+    import importlib.util
+    parts = module.split('.')
+    if not all(part.isidentifier() for part in parts):
+        return False
+    if module in sys.modules:
+        return True
+    try:
+        spec = importlib.util.find_spec(parts[0])   # a top-level name: found, not imported
+        for i in range(1, len(parts)):
+            if spec is None or spec.submodule_search_locations is None:
+                return False
+            spec = importlib.machinery.PathFinder.find_spec('.'.join(parts[:i + 1]),
+                                                            list(spec.submodule_search_locations))
+    except (ImportError, ValueError):
+        return False
+    return spec is not None
+
+
+def check_modules(scenario) -> None:
+    """Every node's module can be run (python -m MODULE): refused with the line of module: otherwise."""
+    for spec in scenario.nodes:
+        if not _module_found(spec.module):
+            raise ScenarioError(f'{spec.module_where or _where(spec, "")}: nodes.{spec.name}.module: no Python '
+                                f'module {spec.module!r} can be found (it is run as python -m {spec.module})')
+
+
+def _table_value(spec, key, value):
+    """One parameter value checked against the node's table: the reason it is bad, or ''."""
+    table = parameters.table(spec.name)
+    if key not in table:
+        if key in parameters.ROS_BUILTIN:
+            return ''
+        return f'unknown parameter {key!r} of {spec.name} (known: {", ".join(sorted(table))})'
+    if value is None and table[key].default is not None:
+        return f'must not be null: give a value ({table[key].describe()})'
+    try:
+        table[key].convert(spec.name, value)
+    except ParameterError as exc:
+        return exc.reason
+    return ''
+
+
+def check_file_values(scenario) -> None:
+    """Every parameter value the file itself gives, valid on its own (a --set over it does not excuse
+    it: a reader of the file must be able to trust it); refused with the file's line."""
+    for spec in scenario.nodes:
+        if spec.name not in parameters.NODES or spec.module != NODE_MODULES.get(spec.name):
+            continue
+        for key, value in spec.file_parameters.items():
+            reason = _table_value(spec, key, value)
+            if reason:
+                where = spec.file_where.get(key) or spec.file_where.get('') or scenario.path
+                raise ScenarioError(f'{where}: nodes.{spec.name}.parameters.{key}: {reason}')
+
+
+def check_overrides(scenario) -> None:
+    """Every --set value checked on its own node first: the error names the --set the user gave."""
+    nodes = {n.name: n for n in scenario.nodes}
+    for given, node, key, value in scenario.overrides:
+        spec = nodes[node]
+        if spec.name not in parameters.NODES or spec.module != NODE_MODULES.get(spec.name):
+            continue
+        reason = _table_value(spec, key, value)
+        if reason:
+            raise ScenarioError(f'--set {given}: {reason}')
 
 
 def validate(scenario, record=None) -> dict:
     """Check the whole scenario; node name -> its checked parameters (ScenarioError on the first problem)."""
+    check_modules(scenario)
+    check_file_values(scenario)
+    check_overrides(scenario)
     checked = {}
     for spec in scenario.nodes:
         if spec.name not in parameters.NODES or spec.module != NODE_MODULES.get(spec.name):
             continue   # a node of another module: its parameters are its own business
+        for key, value in spec.parameters.items():   # a null where the table has a default
+            reason = _table_value(spec, key, value) if value is None else ''
+            if reason:
+                raise _fail(spec, key, reason)
         try:
             checked[spec.name] = p = parameters.check(spec.name, spec.parameters)
         except ParameterError as exc:
