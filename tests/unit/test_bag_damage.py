@@ -247,3 +247,61 @@ def test_report_of_whole_bag_has_no_warning(plant_bag, tmp_path, capsys):
     code, out, err = _run(['report', plant_bag, '--out', str(tmp_path / 'r')], capsys)
     assert code == 0 and 'warning' not in err
     assert json.loads((tmp_path / 'r' / 'summary.json').read_text())['damage'] == []
+
+
+# --- not a bag at all is bad input (exit 2, one line) for every command; a damaged bag a verdict ---------
+def _not_bags(tmp_path):
+    text = tmp_path / 'notes.txt'
+    text.write_text('not a bag\n')
+    empty = tmp_path / 'empty'
+    empty.mkdir()
+    other = tmp_path / 'other'
+    other.mkdir()
+    (other / 'readme.txt').write_text('x')
+    fake = tmp_path / 'fake'
+    fake.mkdir()
+    (fake / 'fake_0.mcap').write_bytes(b'PK\x03\x04 a zip, not MCAP')
+    return {'text file': (str(text), 'not an MCAP file'), 'empty directory': (str(empty), 'no .mcap files'),
+            'no .mcap files': (str(other), 'no .mcap files'), 'not MCAP magic': (str(fake), 'not an MCAP file')}
+
+
+NOT_A_BAG_COMMANDS = [
+    ['report', '{bag}', '--out', '{tmp}/r'], ['compare', '{bag}', '{bag}', '--out', '{tmp}/c'],
+    ['export', '--uff', '{bag}', '{tmp}/o.uff'], ['modal', '{bag}'], ['bag2rrd', '{bag}', '{tmp}/o.rrd'],
+    ['replay', '{bag}'], ['bag', 'info', '{bag}'], ['calibrate', '{bag}', '--params', 'damping_ratio'],
+]
+
+
+@pytest.mark.parametrize('kind', ['text file', 'empty directory', 'no .mcap files', 'not MCAP magic'])
+def test_not_a_bag_is_refused_in_one_line_with_exit_2(kind, tmp_path, capsys):
+    """Audit item 24: report, modal, compare, export, bag2rrd, replay, bag info gave rc 1 and
+    calibrate, daq-sim rc 2 for the same garbage; now exit 2 everywhere (bag/reader.NotABag)."""
+    bag, why = _not_bags(tmp_path)[kind]
+    for argv in NOT_A_BAG_COMMANDS + ([['bag', 'repair', '{bag}']] if os.path.isdir(bag) else []):
+        argv = [a.format(bag=bag, tmp=tmp_path) for a in argv]
+        code, out, err = _run(argv, capsys)
+        assert code == 2, (argv, code, err)
+        assert len(err.splitlines()) == 1 and why in err and err.startswith(f'rig {argv[0]}'), (argv, err)
+    assert not (tmp_path / 'r').exists() and not (tmp_path / 'o.rrd').exists()
+
+
+def test_a_damaged_bag_stays_a_verdict_for_bag_info(originals, tmp_path, capsys):
+    bag = bb.copy_bag(originals['one'], tmp_path / 'torn')
+    bb.truncate(_f(bag), int(_size(bag) * 0.75))
+    code, out, err = _run(['bag', 'info', bag], capsys)
+    assert code == 1 and err
+
+
+def test_report_checks_map_and_ods_hz_of_a_rig_bag(plant_bag, tmp_path, capsys):
+    """Audit items 12, 13: a --map given is checked even for a rig bag; --ods-hz at or above the
+    data's Nyquist frequency is refused in one line (after the bag is read), exit 2."""
+    text = tmp_path / 'map.txt'
+    text.write_text('just words\n')
+    for bad in ('/nonexistent.yaml', str(text), str(tmp_path)):
+        for argv in (['report', plant_bag, '--out', str(tmp_path / 'r'), '--map', bad],
+                     ['compare', plant_bag, plant_bag, '--out', str(tmp_path / 'c'), '--map', bad],
+                     ['export', '--uff', plant_bag, str(tmp_path / 'o.uff'), '--map', bad]):
+            code, out, err = _run(argv, capsys)
+            assert code == 2 and len(err.splitlines()) == 1 and '--map' in err, (argv, err)
+    code, out, err = _run(['report', plant_bag, '--out', str(tmp_path / 'r'), '--ods-hz', '1e9'], capsys)
+    assert code == 2 and len(err.splitlines()) == 1 and '--ods-hz' in err and 'Nyquist' in err, err

@@ -110,6 +110,22 @@ BAD = [
     ('publish-test --count 0', '--count'),
     ('publish-test --payload -1', '--payload'),
     ('publish-test --wait-subscribers -1', '--wait-subscribers'),
+    ('record -o {tmp}/new --all --meta garbage', '--meta'),
+    ('report {file} --out {tmp}/r --map /nonexistent.yaml', '--map'),   # checked whatever the bag
+    ('report {file} --out {tmp}/r --map {file}', '--map'),               # not a channel map
+    ('report {file} --out {tmp}/r --map {here}', '--map'),               # a directory
+    ('compare {here} {here} --out {tmp}/c --map /nonexistent.yaml', '--map'),
+    ('export --uff {file} {tmp}/o.uff --map /nonexistent.yaml', '--map'),
+    # not a bag at all (not MCAP magic) is bad input for every command: exit 2 (was 1 for most)
+    ('report {file} --out {tmp}/r', 'not an MCAP file'),
+    ('modal {file}', 'not an MCAP file'),
+    ('compare {file} {file} --out {tmp}/c', 'not an MCAP file'),
+    ('export --uff {file} {tmp}/o.uff', 'not an MCAP file'),
+    ('bag2rrd {file} {tmp}/o.rrd', 'not an MCAP file'),
+    ('replay {file}', 'not an MCAP file'),
+    ('bag info {file}', 'not an MCAP file'),
+    ('bag repair {file}', 'not a bag directory'),
+    ('replay {file} --rate 1e12', '--rate'),
     # --- end of the data tools' block -----------------------------------------------------------
 ]
 

@@ -63,3 +63,14 @@ def test_topic_filter_and_recorded_qos(bag):
     mixed = LATCHED + [dict(VOLATILE[0], reliability='best_effort', depth=7)]
     q = topic_qos(yaml.safe_load(yaml.safe_dump(mixed)))
     assert (q.reliable, q.transient_local, q.depth) == (False, False, 7)
+
+
+def test_replay_refuses_an_out_of_range_option_in_one_line_before_any_output(bag, capsys):
+    """Audit items 14, 26: --start-offset past the end was exit 1; --rate 1e12 printed an info line
+    before its refusal. Both: exit 2, one line naming the option, nothing else printed."""
+    from deltawing_bringup import cli
+    for argv, names in ((['replay', bag, '--start-offset', '1e9'], '--start-offset'),
+                        (['replay', bag, '--rate', '1e12'], '--rate')):
+        code = cli.main(argv)
+        out, err = capsys.readouterr()
+        assert code == 2 and out == '' and len(err.splitlines()) == 1 and names in err, (argv, out, err)

@@ -39,7 +39,7 @@ def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_opti
     """Log every rig message of the bag (up to simulation time until_s, if given); returns the
     Dashboard (its counts say what was logged)."""
     from .bag.contents import load
-    from .bag.reader import BagError
+    from .bag.reader import BagError, NotABag
     from .dashboard import Dashboard
     path = Path(bag)
     if not path.exists():
@@ -47,6 +47,8 @@ def convert(bag, outputs: Outputs, progress=True, until_s=None, **dashboard_opti
     try:
         contents = load(path)
         decode = contents.decoder()
+    except NotABag:
+        raise
     except BagError as exc:
         raise ValueError(str(exc)) from None
     kinds = {name: info.type.rsplit('/', 1)[-1] for name, info in contents.topics.items()
@@ -96,7 +98,8 @@ class _progress:
 def add_arguments(parser):
     from deltawing_contract import cli_types as T
     parser.add_argument('bag', type=T.existing_path, help='rosbag2 bag directory (or one .mcap file)')
-    parser.add_argument('out', nargs='?', type=T.output_file('.rrd'), help='the .rrd file to write')
+    parser.add_argument('out', nargs='?', type=T.output_file('.rrd'),
+                        help='the .rrd file to write (default: none, nothing written: then --serve or --spawn)')
     parser.add_argument('--serve', action='store_true', help='also serve it: gRPC + web viewer on --bind')
     parser.add_argument('--spawn', action='store_true', help='also show it in the native viewer')
     parser.add_argument('--grpc-port', type=T.port, default=9876, help='gRPC port (a free one if taken)')
@@ -125,8 +128,9 @@ def run(args) -> int:
         dash = convert(args.bag, outputs, until_s=args.until, mesh_fps=args.mesh_fps,
                        exaggeration=args.exaggeration)
     except (FileNotFoundError, ValueError) as exc:
+        from .bag.reader import exit_status
         print(f'rig bag2rrd: {exc}', file=sys.stderr)
-        return 1
+        return exit_status(exc)
     for problem in dash.problems:
         print(f'rig bag2rrd: warning: {problem}', file=sys.stderr)
     c = dash.counts

@@ -140,7 +140,7 @@ def main(args=None):
 # --- ./rig daq-sim ------------------------------------------------------------------------------
 def add_arguments(parser):
     from deltawing_contract import cli_types as T
-    parser.add_argument('--map', required=True, help='channel map of the DAQ to emulate (docs/tunnel.md)')
+    parser.add_argument('--map', required=True, type=channel_map.option, help='channel map of the DAQ to emulate (docs/tunnel.md)')
     src = parser.add_mutually_exclusive_group(required=True)
     src.add_argument('--bag', help='a rig bag to play (gust and the response at the measurement point)')
     src.add_argument('--synthetic', metavar="'ROLE=sine:F:A ...'",

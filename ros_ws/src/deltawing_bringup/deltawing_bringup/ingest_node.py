@@ -332,7 +332,7 @@ def _csv_to_follow(text):
 
 def add_arguments(parser):
     from deltawing_contract import cli_types as T
-    parser.add_argument('--map', required=True, help='the channel map (docs/tunnel.md); its daq.source says what is read')
+    parser.add_argument('--map', required=True, type=channel_map.option, help='the channel map (docs/tunnel.md); its daq.source says what is read')
     parser.add_argument('--port', type=T.port, help="UDP port, 1..65535; only for a map of daq.source udp "
                                                     "(default: the map's daq.port)")
     parser.add_argument('--bind', type=T.bind_address, help="UDP listen address, an IP of this machine; only for a map "

@@ -490,12 +490,12 @@ def add_arguments(parser):
 
 def run(args) -> int:
     from delta_wing_sim.analyses import common
-    from .bag.reader import BagError
+    from .bag.reader import BagError, exit_status
     try:
         scan = read_scan(args.bag)
     except BagError as exc:
         print(f'rig modal: {exc}', file=sys.stderr)
-        return 1
+        return exit_status(exc)
     for d in scan.problems:
         print(f'rig modal: warning: damaged bag: {d}', file=sys.stderr)
     if args.f_max > scan.sample_rate_hz / 2:

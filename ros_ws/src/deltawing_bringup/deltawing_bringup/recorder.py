@@ -157,6 +157,15 @@ def _project_version():
         return '0.1.0'
 
 
+def _key_value(text):
+    """--meta KEY=VALUE: a non-empty key and its value (the value may be empty, or hold '=')."""
+    key, eq, _ = str(text).partition('=')
+    if not eq or not key.strip():
+        from deltawing_contract.cli_types import OptionError
+        raise OptionError(f'{text}: expected KEY=VALUE')
+    return text
+
+
 def add_arguments(parser):
     parser.add_argument('topics', nargs='*', help='topics to record')
     parser.add_argument('--all', '-a', action='store_true', help='record every topic (but /rosout, /parameter_events)')
@@ -172,8 +181,8 @@ def add_arguments(parser):
     parser.add_argument('--use-sim-time', action='store_true',
                         help='log time = the latest /clock (simulation time) at receipt, as rosbag2 with use_sim_time; '
                              'the receive time is kept as publish time (a batch run then plays at tunnel pace)')
-    parser.add_argument('--meta', nargs='*', default=[], metavar='KEY=VALUE',
-                        help='custom metadata (scenario, parameters, seeds); project version is added')
+    parser.add_argument('--meta', nargs='*', default=[], metavar='KEY=VALUE', type=_key_value,
+                        help='custom metadata (scenario, parameters, seeds), each KEY=VALUE; project version is added')
 
 
 def run(args) -> int:

@@ -18,8 +18,8 @@ import signal
 import sys
 
 from .bag.contents import load
-from .bag.playlist import schedule
-from .bag.reader import BagError
+from .bag.playlist import OffsetError, schedule
+from .bag.reader import BagError, exit_status
 
 
 def time_base(contents) -> str:
@@ -55,7 +55,7 @@ def spin(overrides: dict, contents=None) -> int:
             node = ReplayNode(overrides, contents)
         except (BagError, ParameterError, ValueError) as exc:
             print(f'rig replay: {exc}', file=sys.stderr, flush=True)
-            return 2 if isinstance(exc, ParameterError) else 1
+            return 2 if isinstance(exc, (ParameterError, OffsetError)) else exit_status(exc)
         for p in node.contents.problems:
             node.get_logger().warning(p)
         executor = SingleThreadedExecutor()
@@ -80,39 +80,50 @@ def spin(overrides: dict, contents=None) -> int:
 def add_arguments(parser):
     from deltawing_contract import cli_types as T
     parser.add_argument('bag', type=T.existing_path, help='bag directory (or one .mcap file)')
-    parser.add_argument('--rate', '-r', type=T.positive_float, default=1.0, help='playback speed factor')
-    parser.add_argument('--topics', nargs='+', default=[], help='replay only these topics')
+    parser.add_argument('--rate', '-r', type=T.float_in('x real time', 0.0, exclusive=True, maximum=1000.0),
+                        default=1.0, help='playback speed in times real time (x): 2 plays twice as fast as '
+                                          'recorded, 0.5 at half speed; in (0, 1000]')
+    parser.add_argument('--topics', nargs='+', default=[], help='replay only these topics (default: all)')
     parser.add_argument('--loop', '-l', action='store_true', help='start again at the end')
     parser.add_argument('--start-offset', type=T.float_in('s', 0.0), default=0.0, metavar='S',
-                        help='start S seconds into the bag (latched topics still delivered)')
+                        help='start S seconds into the bag [s], within its length (latched topics still delivered)')
     parser.add_argument('--clock', action='store_true', help='publish the bag time on /clock')
     parser.add_argument('--clock-rate', type=T.hertz, default=40.0, help='/clock rate [Hz]')
     parser.add_argument('--wait-for-subscribers', type=T.non_negative_int, default=0, metavar='N',
-                        help='start when N subscribers listen on --gate-topic')
-    parser.add_argument('--gate-topic', default='/wing_state')
+                        help='start when N subscribers listen on --gate-topic (0: start at once)')
+    parser.add_argument('--gate-topic', default='/wing_state', metavar='TOPIC',
+                        help='the topic whose subscribers --wait-for-subscribers counts (default: /wing_state)')
 
 
 def run(args) -> int:
-    if not args.rate > 0:
-        print(f'rig replay: --rate must be > 0, got {args.rate}', file=sys.stderr)
+    """Every check before the first line is printed: a refused option is one line, exit 2."""
+    from deltawing_contract.parameters import ParameterError, check
+    opts = dict(bag=args.bag, rate=float(args.rate), loop=args.loop, start_offset_s=float(args.start_offset),
+                clock=args.clock, clock_rate_hz=float(args.clock_rate), start_after_subscribers=args.wait_for_subscribers,
+                gate_topic=args.gate_topic, exit_at_end=True)
+    if args.topics:
+        opts['topics'] = list(args.topics)
+    try:
+        check('replay', opts)
+    except ParameterError as exc:
+        print(f'rig replay: {exc}', file=sys.stderr)
         return 2
     try:
         contents = load(args.bag, args.topics or None)
-        schedule(contents, args.start_offset)
-    except (BagError, ValueError) as exc:
+    except BagError as exc:
         print(f'rig replay: {exc}', file=sys.stderr)
-        return 1
+        return exit_status(exc)   # 2: not a bag at all; 1: a bag with nothing to play
+    try:
+        schedule(contents, args.start_offset)
+    except OffsetError as exc:
+        print(f'rig replay: --start-offset {args.start_offset:g} s: {exc}', file=sys.stderr)
+        return 2
     missing = sorted(set(args.topics) - set(contents.topics))
     if missing:
         print(f'rig replay: not in {args.bag}: {", ".join(missing)}', file=sys.stderr)
     for p in contents.problems:
         print(f'rig replay: warning: {p}', file=sys.stderr)
     print(f'rig replay: {time_base(contents)}', file=sys.stderr)
-    opts = dict(bag=args.bag, rate=float(args.rate), loop=args.loop, start_offset_s=float(args.start_offset),
-                clock=args.clock, clock_rate_hz=float(args.clock_rate), start_after_subscribers=args.wait_for_subscribers,
-                gate_topic=args.gate_topic, exit_at_end=True)
-    if args.topics:
-        opts['topics'] = list(args.topics)
     return spin(opts, contents)
 
 

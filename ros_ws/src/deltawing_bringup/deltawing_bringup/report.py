@@ -118,6 +118,12 @@ def make_report(bag, out_dir, ods_hz=None):
                             f'(it holds: {held}): nothing to analyse')
         return summary
     a = analyse_run(run)
+    if ods_hz:   # a shape above every stream's Nyquist frequency is a refused option, not a plot of nothing
+        rates = [float(r.sample_rate_hz) for r in run['records']] + ([a['sample_rate_hz']] if a.get('sample_rate_hz') else [])
+        nyquist = max(rates, default=0.0) / 2
+        if max(ods_hz) >= nyquist:
+            raise ValueError(f'--ods-hz {max(ods_hz):g} Hz: at or above the Nyquist frequency of the data '
+                             f'({nyquist:g} Hz: half the highest sample rate in the bag)')
     summary['skipped'] = a['skipped']
     for keys in (GUST_KEYS, PLANT_KEYS, VIB_KEYS):
         summary.update({k: a[k] for k in keys if k in a})
@@ -161,13 +167,14 @@ def add_arguments(parser):
     from deltawing_contract import cli_types as T
     parser.add_argument('bag', type=T.existing_path, help='bag directory (or one .mcap file)')
     parser.add_argument('--out', required=True, type=T.output_dir, help='directory for summary.json and PNGs')
-    parser.add_argument('--map', metavar='MAP.yaml',
+    from .tunnel.channel_map import option as channel_map_option
+    parser.add_argument('--map', metavar='MAP.yaml', type=channel_map_option,
                         help='channel map to read a foreign bag (std_msgs DAQ topics, no rig topics) through '
-                             '(docs/tunnel.md); rig bags are read as they are')
+                             '(docs/tunnel.md); rig bags are read as they are, but a map given is checked (default: none)')
     from .compare.cli import _frequencies
     parser.add_argument('--ods-hz', type=_frequencies, default=None, metavar='F1,F2,...',
-                        help='frequencies of the operating deflection shapes [Hz], comma separated '
-                             '(default: the response peaks)')
+                        help='frequencies of the operating deflection shapes [Hz], comma separated, each > 0 '
+                             'and below the Nyquist frequency of the data (default: the response peaks)')
 
 
 def _f(v, spec):
@@ -175,7 +182,7 @@ def _f(v, spec):
 
 
 def run(args) -> int:
-    from .bag.reader import BagError
+    from .bag.reader import BagError, exit_status
     import tempfile
 
     from .tunnel.foreign import rig_bag
@@ -184,7 +191,7 @@ def run(args) -> int:
         s = make_report(rig_bag(args.bag, args.map, work.name), args.out, getattr(args, 'ods_hz', None))
     except (BagError, FileNotFoundError) as exc:
         print(f'rig report: {exc}', file=sys.stderr)
-        return 1
+        return exit_status(exc)
     finally:
         work.cleanup()
     for d in s.get('damage', []):

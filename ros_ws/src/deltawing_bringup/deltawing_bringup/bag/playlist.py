@@ -49,13 +49,17 @@ class Item:
     catch_up: bool = False   # a latched message from before the offset
 
 
+class OffsetError(ValueError):
+    """A start offset outside the bag: a refused option (exit 2), not a damaged bag."""
+
+
 def schedule(contents: BagContents, start_offset_s: float = 0.0):
-    """Items in publishing order. Raises ValueError for an offset past the end of the bag."""
+    """Items in publishing order. Raises OffsetError (a ValueError) for an offset outside the bag."""
     if start_offset_s < 0:
-        raise ValueError(f'start offset must be >= 0 s, got {start_offset_s}')
+        raise OffsetError(f'start offset must be >= 0 s, got {start_offset_s}')
     t0 = contents.start_ns + int(round(start_offset_s * 1e9))
     if contents.messages and t0 > contents.end_ns:
-        raise ValueError(f'start offset {start_offset_s} s is past the end of the bag '
+        raise OffsetError(f'start offset {start_offset_s} s is past the end of the bag '
                          f'({(contents.end_ns - contents.start_ns) * 1e-9:.3f} s long)')
     latched = {n for n, t in contents.topics.items() if topic_qos(t.offered_qos_profiles).transient_local}
     catch_up, items = {}, []

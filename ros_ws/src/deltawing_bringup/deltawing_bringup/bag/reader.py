@@ -35,6 +35,19 @@ class BagError(Exception):
     """A bag or file that cannot be read at all (not MCAP, no files); the message says why."""
 
 
+class NotABag(BagError, ValueError):
+    """Input that is not a bag at all: missing, an empty directory, no .mcap files, not MCAP magic.
+    Bad input (exit 2, one line, for every command), unlike a real bag that is damaged (a verdict:
+    `bag info` exits 1, report/compare warn and go on). A ValueError, so rig's dispatcher prints it
+    in one line with exit 2 where a command does not catch it; exit_status() says which is which."""
+
+
+def exit_status(exc) -> int:
+    """Exit code of a command that could not read a bag: 2 when it is not a bag (bad input), 1 when
+    a real bag gave nothing usable."""
+    return 2 if isinstance(exc, NotABag) else 1
+
+
 class _Damaged(Exception):
     """A record that does not parse or validate (internal)."""
 
@@ -304,7 +317,7 @@ def scan_file(path, keep_messages=True) -> FileScan:
     with open(path, 'rb') as f:
         data = f.read()
     if data[:8] != MAGIC:
-        raise BagError(f'{path}: not an MCAP file (bad magic bytes {data[:8]!r})')
+        raise NotABag(f'{path}: not an MCAP file (bad magic bytes {data[:8]!r})')
     n = len(data)
     footer, summary, summary_start, summary_problem = _read_summary(data)
     result.footer = footer is not None
@@ -559,7 +572,7 @@ def mcap_files(bag_path):
     if os.path.isfile(bag_path):
         return [bag_path]
     if not os.path.isdir(bag_path):
-        raise BagError(f'{bag_path}: no such bag directory or file')
+        raise NotABag(f'{bag_path}: no such bag directory or file')
     info, _ = read_metadata(bag_path)
     listed = []
     if info is not None and isinstance(info.get('relative_file_paths'), list):
@@ -569,7 +582,7 @@ def mcap_files(bag_path):
                     key=lambda p: (len(p), p))
     files = listed + others
     if not files:
-        raise BagError(f'{bag_path}: no .mcap files in the bag directory')
+        raise NotABag(f'{bag_path}: no .mcap files in the bag directory')
     return files
 
 

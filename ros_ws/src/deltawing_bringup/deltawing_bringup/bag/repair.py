@@ -19,7 +19,7 @@ import yaml
 from mcap.writer import CompressionType, Writer
 
 from . import metadata as md
-from .reader import (REPAIR_METADATA, BagError, Gap, gaps_text, mcap_files, read_metadata, recorded_gaps,
+from .reader import (REPAIR_METADATA, BagError, NotABag, Gap, gaps_text, mcap_files, read_metadata, recorded_gaps,
                      scan_file)
 
 GAPS_KEY = f'{REPAIR_METADATA}.gaps'
@@ -88,7 +88,7 @@ def repair(bag_dir) -> dict:
     'messages': kept, 'messages_lost': known losses, 'unknown_losses': gaps of unknown size,
     'gaps': [gap dicts, this repair's and earlier ones], 'complete': bool, 'problems': {file: text}}."""
     if not os.path.isdir(bag_dir):
-        raise BagError(f'{bag_dir}: not a bag directory')
+        raise NotABag(f'{bag_dir}: not a bag directory')
     old_info, _ = read_metadata(bag_dir)
     earlier = []
     if old_info is not None and isinstance(old_info.get('custom_data'), dict):

@@ -11,7 +11,7 @@ import sys
 
 from deltawing_contract import cli_types as T
 
-from ..bag.reader import BagError
+from ..bag.reader import BagError, exit_status
 from . import compare
 from .frf import MATCH_TOLERANCE_M
 
@@ -32,9 +32,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('bag_a', type=T.existing_path, help='run A: a rig bag directory (rosbag2/MCAP), the reference')
     parser.add_argument('bag_b', type=T.existing_path, help='run B: a rig bag directory, compared against A (differences are B - A)')
     parser.add_argument('--out', required=True, type=T.output_dir, help='directory for report.md, PNGs and metrics.json')
-    parser.add_argument('--map', metavar='MAP.yaml',
+    from ..tunnel.channel_map import option as channel_map_option
+    parser.add_argument('--map', metavar='MAP.yaml', type=channel_map_option,
                         help='channel map to read a foreign bag (std_msgs DAQ topics, no rig topics) through '
-                             '(docs/tunnel.md); rig bags are read as they are')
+                             '(docs/tunnel.md); rig bags are read as they are, but a map given is checked (default: none)')
     parser.add_argument('--labels', nargs=2, default=['A', 'B'], metavar=('A', 'B'),
                         help='names of the two runs in the plots and report (default: A B)')
     parser.add_argument('--match-tolerance-mm', type=T.float_in('mm', minimum=0.0, name='distance in mm'),
@@ -127,7 +128,7 @@ def run(args) -> int:
                         args.frf_segment)
         except BagError as exc:
             print(f'rig compare: {exc}', file=sys.stderr)
-            return 1
+            return exit_status(exc)
     _print_warnings(m)   # a damaged bag is named whatever comes of the comparison
     if not m['comparable']:
         _print_holds(m)

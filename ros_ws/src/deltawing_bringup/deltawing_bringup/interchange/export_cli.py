@@ -7,12 +7,14 @@ from deltawing_contract import cli_types as T
 def add_arguments(parser):
     parser.add_argument('--uff', nargs=2, required=True, metavar=('BAG', 'OUT_UFF'),
                         help='bag to read and the UFF file to write')
-    parser.add_argument('--map', metavar='MAP.yaml',
-                        help='channel map to read a foreign bag (std_msgs DAQ topics) through (docs/tunnel.md)')
+    from ..tunnel.channel_map import option as channel_map_option
+    parser.add_argument('--map', metavar='MAP.yaml', type=channel_map_option,
+                        help='channel map to read a foreign bag (std_msgs DAQ topics) through (docs/tunnel.md); '
+                             'checked whatever the bag (default: none)')
 
 
 def run(args) -> int:
-    from ..bag.reader import BagError
+    from ..bag.reader import BagError, exit_status
     from .mapping import MappingError
     from .rigdata import from_bag
     from .uff_io import export_uff
@@ -35,7 +37,7 @@ def run(args) -> int:
         n = export_uff(records, gust, out)
     except (BagError, MappingError, FileExistsError) as exc:
         print(f'rig export: {exc}', file=sys.stderr)
-        return 1
+        return exit_status(exc)
     finally:
         work.cleanup()
     print(f'wrote {n} datasets ({len(records)} records{", gust" if gust is not None else ""}) to {out}')

@@ -211,6 +211,17 @@ def resolve(name) -> str:
     return os.path.normpath(os.path.join(CONFIG_DIR, name))
 
 
+def option(text) -> str:
+    """argparse type= of a --map: the file exists and is a valid channel map, whatever else the
+    command reads (a rig bag needs no map, but a map given is never ignored unchecked)."""
+    from deltawing_contract.cli_types import OptionError
+    try:
+        load(text)
+    except (ValueError, OSError) as exc:
+        raise OptionError(' '.join(str(exc).split())) from None
+    return text
+
+
 def load(path) -> ChannelMap:
     """Read a channel map; SettingsError (a ValueError, one line: file:line: key: reason) if bad."""
     path = resolve(path)
