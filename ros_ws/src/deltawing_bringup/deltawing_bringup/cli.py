@@ -7,6 +7,8 @@ A refused command line is one line on stderr, ``rig CMD: ...``, and exit code 2,
 or a traceback: argparse's errors (the ``type=`` checks of deltawing_contract/cli_types.py name the
 option and the reason) and any ValueError or OSError a command's run() raises (a bad value found
 later, a path that cannot be written). RIG_TRACEBACK=1 lets those through with their traceback.
+Ctrl-C (KeyboardInterrupt) is the line ``rig CMD: interrupted`` and exit code 130; an unknown
+command is one line with the closest command name, if one is close.
 """
 import argparse
 import importlib
@@ -98,12 +100,24 @@ def _domain(args):
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:   # Ctrl-C (loading, parsing or running): one line, 128 + SIGINT
+        name = argv[0] if argv and argv[0] in COMMANDS else ''
+        print(f"rig{' ' + name if name else ''}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv) -> int:
     if not argv or argv[0] in ('-h', '--help', 'help'):
         print(_usage())
         return 0
     name, rest = argv[0], argv[1:]
     if name not in COMMANDS:
-        print(f"rig: unknown command '{name}'\n\n{_usage()}", file=sys.stderr)
+        import difflib
+        close = difflib.get_close_matches(name, COMMANDS, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ''
+        print(f"rig: unknown command '{name}'{hint} (rig --help lists the commands)", file=sys.stderr)
         return 2
     module_name, text = COMMANDS[name]
     try:
