@@ -26,6 +26,11 @@ PLANT_DX_M = BOX_LENGTH_M
 SWEEP_MODES = ('sweep', 'sweep-up', 'sweep-down', 'rsc-sweep')
 TONAL_MODES = ('harmonic', 'rsc-constant')
 TURBULENCE_MODES = ('dryden', 'von-karman')
+#: Bytes the command holds per sample (the record, its chunks, degrees, time axis, frequency
+#: track, ...): duration x rate x this must fit in the memory available, else the run is refused.
+BYTES_PER_SAMPLE = 128
+#: Fewest samples a record may have (a PSD needs a few).
+MIN_SAMPLES = 16
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,17 +44,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--config', metavar='YAML', type=T.existing_file,
                         help='parameter file (default: config/<mode>.yaml of the package)')
     parser.add_argument('--set', metavar='KEY=VALUE', action='append', default=[],
-                        help='override one config value (YAML syntax), e.g. --set periods=3')
-    parser.add_argument('--airspeed', type=T.airspeed, metavar='U', help="airspeed, m/s (default: the config file's airspeed_m_s)")
+                        help='override one config value (a YAML value; repeatable), e.g. --set periods=3')
+    parser.add_argument('--airspeed', type=T.airspeed, metavar='U', help="airspeed, m/s, in (0, 60] (default: the config file's airspeed_m_s)")
     parser.add_argument('--rate', type=T.hertz, metavar='HZ',
-                        help='sample rate, Hz (default: the plant rate U / dx, dx = c / 15)')
+                        help='sample rate, Hz; rate x duration samples must fit in memory (default: the plant '
+                             'rate U / dx, dx = c / 15)')
     parser.add_argument('--duration', type=T.seconds, metavar='S',
-                        help='record length, s (default: one schedule / a mode-specific length)')
+                        help='record length, s; at least 16 samples, and no more than fit in memory (default: one '
+                             'schedule / a mode-specific length)')
     parser.add_argument('--seed', type=T.non_negative_int, metavar='N', help="seed of random sources (default: the config file's seed)")
     parser.add_argument('--amplitude-deg', type=T.amplitude_deg, metavar='DEG',
                         help="gust amplitude, deg (default: the config file's amplitude_deg)")
-    parser.add_argument('--frequency-hz', type=T.float_in('Hz', 0.0), metavar='HZ',
-                        help="harmonic gust frequency, Hz (default: the config file's frequency_hz)")
+    parser.add_argument('--frequency-hz', type=T.hertz, metavar='HZ',
+                        help="harmonic gust frequency, Hz, > 0 (default: the config file's frequency_hz)")
     parser.add_argument('--csv', metavar='PATH', type=T.existing_file, help='measured series (CSV) for --mode playback (default: none)')
     parser.add_argument('--chunk', type=T.positive_int, default=4096, metavar='N',
                         help='samples per chunk the record is generated in (the node generates '
@@ -86,7 +93,11 @@ def gust_config(args) -> dict:
         key, sep, text = item.partition('=')
         if not sep:
             raise ValueError(f'--set needs KEY=VALUE, got {item!r}')
-        cfg[key.strip()] = yaml.safe_load(text)
+        try:
+            cfg[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ValueError(f'--set {item!r}: value is not YAML: '
+                             f'{getattr(exc, "problem", None) or exc}') from None
     # the options and --set overrides are held to the file's rules (keys of the mode, types, ranges)
     return config.check_config(cfg, 'options (--set, --airspeed, ...)')
 
@@ -142,7 +153,8 @@ def summarize(source, x, sample_rate_hz: float, requested_mode: str) -> tuple[di
         a1, a2 = analysis.tone_amplitudes(steady, fs, [f0, 2 * f0]) if 2 * f0 < fs / 2 \
             else (analysis.tone_amplitudes(steady, fs, [f0])[0], float('nan'))
         out['tones'] = {'fundamental_hz': f0, 'fundamental_deg': float(a1),
-                        'second_harmonic_deg': float(a2), 'harmonic_ratio': float(a2 / a1)}
+                        'second_harmonic_deg': float(a2),
+                        'harmonic_ratio': float(a2 / a1) if a1 > 0 else None}   # no tone: no ratio
     if requested_mode in SWEEP_MODES and x.size > 2 * fs:
         t = np.arange(x.size) / fs
         f_set = source.instantaneous_frequency_hz(t)
@@ -217,7 +229,13 @@ def run(args) -> int:
             source.describe())
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f'--duration must be > 0, got {duration}')
-        x = generate(source, int(round(duration * rate)), rate, args.chunk)
+        n = int(round(duration * rate)) if duration * rate < 2 ** 62 else 2 ** 62
+        if n < MIN_SAMPLES:
+            raise ValueError(f'--duration/--rate: {duration:g} s at {rate:g} Hz is {n} samples, at least '
+                             f'{MIN_SAMPLES} needed')
+        T.check_fits_memory('--duration/--rate', duration * rate, BYTES_PER_SAMPLE,
+                            f'samples ({duration:g} s at {rate:g} Hz)')
+        x = generate(source, n, rate, args.chunk)
     except (ValueError, FileNotFoundError) as exc:
         print(f'rig gust: {exc}', file=sys.stderr)
         return 2
