@@ -20,6 +20,8 @@ import os
 import socket
 import tempfile
 
+from .limits import MAX_AIRSPEED_MPS
+
 #: Most points a START:STOP:STEP range may have (a typo such as a step of 1e-6 is refused, not run).
 MAX_RANGE_POINTS = 10_000
 
@@ -68,15 +70,19 @@ finite_float = float_in(name='finite number')
 amplitude_deg = float_in('deg', minimum=0.0, name='amplitude in deg')
 seconds = float_in('s', minimum=0.0, exclusive=True, name='duration in s')
 hertz = float_in('Hz', minimum=0.0, exclusive=True, name='frequency in Hz')
-airspeed = float_in('m/s', minimum=0.0, exclusive=True, name='airspeed in m/s')
+#: an airspeed the plant runs at: (0, MAX_AIRSPEED_MPS] (deltawing_contract.limits)
+airspeed = float_in('m/s', minimum=0.0, exclusive=True, maximum=MAX_AIRSPEED_MPS, name='airspeed in m/s')
 positive_int = int_in(minimum=1, name='positive integer')
 non_negative_int = int_in(minimum=0, name='integer >= 0')
 port = int_in(1, 65535, name='port')
 
 
-def parse_range(text, unit='', minimum=None, exclusive=False, max_points=MAX_RANGE_POINTS):
+def parse_range(text, unit='', minimum=None, exclusive=False, max_points=MAX_RANGE_POINTS,
+                maximum=None, min_points=1, increasing=False):
     """Values of 'START:STOP:STEP' (STOP included within half a step; START < STOP, STEP > 0, at most
-    max_points values) or of a list 'a,b,c'; each value finite and within the minimum."""
+    max_points values) or of a list 'a,b,c'; each value finite and within [minimum, maximum].
+    ``min_points``: fewest values (a grid to bracket on needs 2: a STEP longer than STOP - START
+    leaves one); ``increasing``: a list must be strictly increasing (distinct values, in order)."""
     text = str(text).strip()
     if ':' in text:
         parts = text.split(':')
@@ -113,15 +119,72 @@ def parse_range(text, unit='', minimum=None, exclusive=False, max_points=MAX_RAN
         if bad:
             raise OptionError(f'values must be {">" if exclusive else ">="} {minimum:g}{_unit(unit)}, '
                               f'{text} has {bad[0]:g}')
+    if maximum is not None:
+        bad = [v for v in values if v > maximum]
+        if bad:
+            raise OptionError(f'values must be <= {maximum:g}{_unit(unit)}, {text} has {bad[0]:g}')
+    if increasing and any(b <= a for a, b in zip(values, values[1:])):
+        raise OptionError(f'values must be distinct and increasing, got {text}')
+    if len(values) < min_points:
+        hint = ': take STEP <= STOP - START' if ':' in text else ''
+        raise OptionError(f'{text} gives {len(values)} value{"s" if len(values) != 1 else ""}, '
+                          f'at least {min_points} distinct increasing values needed{hint}')
     return values
 
 
-def range_of(unit='', minimum=None, exclusive=False, name='range'):
+def range_of(unit='', minimum=None, exclusive=False, name='range', maximum=None, min_points=1,
+             increasing=False):
     """A type= for 'START:STOP:STEP' or 'a,b,c': checked, returned as the text (the command parses it)."""
     def check(text):
-        parse_range(text, unit, minimum, exclusive)
+        parse_range(text, unit, minimum, exclusive, maximum=maximum, min_points=min_points,
+                    increasing=increasing)
         return text
     return _named(check, name)
+
+
+#: an airspeed grid to bracket on (flutter's V-g search): 2 or more increasing airspeeds the plant runs at
+speed_grid = range_of('m/s', 0.0, True, name='airspeed grid', maximum=MAX_AIRSPEED_MPS, min_points=2,
+                      increasing=True)
+#: airspeeds of a map (one or more, distinct, increasing), each one the plant runs at
+speed_list = range_of('m/s', 0.0, True, name='airspeeds', maximum=MAX_AIRSPEED_MPS, increasing=True)
+
+
+def available_memory_bytes():
+    """Memory this machine can give a process now (psutil's 'available', else /proc/meminfo
+    MemAvailable, else free pages), or None if unknown."""
+    try:
+        import psutil
+        return int(psutil.virtual_memory().available)
+    except Exception:   # not installed (or no /proc): the kernel's own figure
+        pass
+    try:
+        with open('/proc/meminfo') as fh:
+            for line in fh:
+                if line.startswith('MemAvailable:'):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf('SC_AVPHYS_PAGES') * os.sysconf('SC_PAGE_SIZE'))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _size(n):
+    for unit in ('B', 'KiB', 'MiB', 'GiB', 'TiB', 'PiB'):
+        if n < 1024 or unit == 'PiB':
+            return f'{n:.3g} {unit}'
+        n /= 1024.0
+
+
+def check_fits_memory(option, n_samples, bytes_per_sample, what='samples'):
+    """Refuse (OptionError naming ``option``) a run of ``n_samples`` x ``bytes_per_sample`` bytes that
+    needs more memory than the machine has available now."""
+    need = float(n_samples) * float(bytes_per_sample)
+    have = available_memory_bytes()
+    if have is not None and need > have:
+        raise OptionError(f'{option}: {n_samples:.4g} {what} need about {_size(need)}, more than the '
+                          f'{_size(have)} of memory available: give a shorter one')
 
 
 def existing_file(text):

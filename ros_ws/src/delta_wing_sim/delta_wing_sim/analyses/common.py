@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+import re
 import sys
 from contextlib import contextmanager
 from dataclasses import replace
@@ -23,7 +24,7 @@ from deltawing_contract.settings import Schema, SettingsError
 
 from ..aero.loads import LOAD_POINTS
 from ..plant import build_plant
-from ..plant.config_schema import PLANT_YAML
+from ..plant.config_schema import ANALYSES_SECTION, PLANT_YAML
 from ..plant.plant import PlantConfig, RunResult, load_config
 
 
@@ -71,9 +72,20 @@ class FromConfig:
     with its unit and key.
     """
 
-    def __init__(self, key: str, convert=None):
-        self.key, self.convert = key, convert
+    def __init__(self, key: str, convert=None, kind=None, flag: str = ""):
+        self.key, self.convert, self.kind, self.flag = key, convert, kind, flag
         _field(key)                       # a typo here fails at import, not at run time
+
+    def checked(self, cfg: dict):
+        """The value, held to the option's own type= check too (e.g. a grid of 2 or more speeds),
+        so a --config file cannot give what the command line may not."""
+        v = self.value(cfg)
+        if self.kind is not None:
+            try:
+                self.kind(v if isinstance(v, str) else repr(v))
+            except (argparse.ArgumentTypeError, ValueError) as exc:
+                raise ValueError(f"plant.yaml {self.key} (the default of {self.flag}): {exc}") from None
+        return v
 
     def value(self, cfg: dict):
         section, name = self.key.split(".")
@@ -104,8 +116,16 @@ def _show(v) -> str:
 
 
 def config_option(parser, flag: str, key: str, kind, metavar: str, convert=None, extra: str = "") -> None:
-    """An option whose default and help come from plant.yaml's ``key`` (the one source of truth)."""
-    parser.add_argument(flag, type=kind, metavar=metavar, default=FromConfig(key, convert), help=key_help(key, extra))
+    """An option whose default and help come from plant.yaml's ``key`` (the one source of truth).
+
+    A value given on the command line is held to the key's cross-field rules too (``resolve``)."""
+    action = parser.add_argument(flag, type=kind, metavar=metavar,
+                                 default=FromConfig(key, convert, kind, flag), help=key_help(key, extra))
+    keys = parser.get_default("_config_keys")
+    if keys is None:
+        keys = {}
+        parser.set_defaults(_config_keys=keys)
+    keys[action.dest] = (key, flag)
 
 
 def key_help(key: str, extra: str = "") -> str:
@@ -120,11 +140,40 @@ def resolve(args) -> dict:
     """Read the settings (``--config`` over the shipped plant.yaml, strictly) and put them in place
     of every FromConfig default of ``args``; returns the whole plant.yaml dict."""
     cfg = load_config(getattr(args, "config", None))
-    for name, value in vars(args).items():
+    keys = getattr(args, "_config_keys", None) or {}
+    given = {dest: getattr(args, dest) for dest in keys
+             if not isinstance(getattr(args, dest, None), FromConfig)}
+    for name, value in list(vars(args).items()):
         if isinstance(value, FromConfig):
-            setattr(args, name, value.value(cfg))
+            setattr(args, name, value.checked(cfg))
     args.settings = cfg
+    cross_check(cfg, keys, given)
     return cfg
+
+
+def cross_check(cfg: dict, keys: dict, given: dict) -> None:
+    """The plant.yaml cross-field rules (a window within its run, f_low < f_high, ...) on the
+    settings with the command-line values in place of the file's: a ValueError naming the options
+    (``rig CMD: --window: must be <= --duration = 1 s, got 10 s``, exit 2) before anything runs.
+
+    ``keys``: option dest -> (plant.yaml key, flag); ``given``: dest -> value given on the line."""
+    section, flags = dict(cfg["analyses"]), {}
+    for dest, (key, flag) in keys.items():
+        part, name = key.split(".")
+        if part != "analyses":
+            continue
+        flags[name] = flag
+        if dest in given and isinstance(section.get(name), float) and not isinstance(given[dest], str):
+            section[name] = float(given[dest])
+    if not given:
+        return
+    for check in ANALYSES_SECTION.checks:
+        bad = check(section)
+        if bad:
+            key, reason = bad
+            for name in sorted(flags, key=len, reverse=True):
+                reason = re.sub(rf"\b{re.escape(name)}\b", flags[name], reason)
+            raise ValueError(f"{flags.get(key, key)}: {reason}")
 
 
 def command(prog: str):
@@ -175,6 +224,51 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
 def _opt(args, name, default):
     v = getattr(args, name, default)
     return default if isinstance(v, FromConfig) else v
+
+
+#: Bytes a run holds per time step (gust, w/h and dw/dt, their pieces joined, the time axis, ...):
+#: the estimate ``check_run_fits`` compares with the memory available.
+BYTES_PER_STEP = 64
+
+
+#: Fewest time steps a run (or an analysed window) may have: fewer make no spectrum, no rms.
+MIN_STEPS = 4
+
+
+def check_run_fits(option: str, seconds: float, U: float, bytes_per_step: int = BYTES_PER_STEP,
+                   min_steps: int = MIN_STEPS) -> None:
+    """Refuse (ValueError naming ``option``) a run of ``seconds`` at airspeed U whose time steps
+    (dt = dx / U) would need more memory than this machine has available, or that has fewer
+    than ``min_steps`` steps; before any plant is built."""
+    from deltawing_contract.limits import BOX_LENGTH_M
+    dt = BOX_LENGTH_M / U
+    steps = seconds / dt
+    if round(steps) < min_steps:
+        raise ValueError(f"{option}: {seconds:g} s at {U:g} m/s is {round(steps)} time steps of "
+                         f"dt = dx/U = {dt:.3g} s, at least {min_steps} needed")
+    T.check_fits_memory(option, steps, bytes_per_step, f"time steps (dt = dx/U = {dt:.3g} s)")
+
+
+def check_gust(option: str, spec: dict, U: float) -> None:
+    """Refuse (ValueError naming ``option``) a gust the gust_generator source would refuse at the
+    plant's rate U / dx (above Nyquist, beyond the small-angle limit, ...) before anything runs."""
+    from deltawing_contract.limits import BOX_LENGTH_M
+    from gust_generator.sources.factory import build_source
+    try:
+        build_source(dict(spec), U / BOX_LENGTH_M)
+    except ValueError as exc:
+        raise ValueError(f"{option}: {exc} (at {U:g} m/s)") from None
+
+
+def check_disturbance(args, option: str = "--disturbance") -> float:
+    """The initial disturbance w/h: finite and |w/h| below plant.divergence_bound_w_over_h (the
+    von Karman plate model is meant for w ~ h; beyond the bound a run stops at its first step)."""
+    d = float(getattr(args, "disturbance"))
+    bound = float(args.settings["plant"]["divergence_bound_w_over_h"])
+    if not abs(d) < bound:
+        raise ValueError(f"{option}: |w/h| must be < plant.divergence_bound_w_over_h = {bound:g} "
+                         f"(the plate model is meant for w ~ h), got {d:g}")
+    return d
 
 
 def plant_config(args, **overrides) -> PlantConfig:

@@ -177,6 +177,7 @@ def flutter_analysis(plant, speeds, full_plant=None, progress=None) -> dict:
     ``progress(n)``: called per grid speed, per branch-tracking speed and per full-order speed."""
     tick = _tick(progress)
     res = flutter_point(plant, speeds, tick)
+    res["grid_mps"] = [float(np.min(speeds)), float(np.max(speeds))]
     # branches on a fine grid from near zero speed, so nearest-neighbour tracking does not
     # jump to the aero eigenvalues (whose s = ln z U / dx sweep with U)
     fine = fine_speeds(speeds)
@@ -253,7 +254,9 @@ def plot(res: dict, out) -> list:
     ax[1].set_ylabel("frequency (Hz)")
     ax[1].set_xlabel("U (m/s)")
     ax[0].legend()
-    ax[0].set_title(f"V-g / V-f (ROM); U_F = {res['flutter_speed_mps']:.2f} m/s")
+    uf = res["flutter_speed_mps"]
+    ax[0].set_title("V-g / V-f (ROM); " + (f"U_F = {uf:.2f} m/s" if uf is not None else
+                                           f"no flutter in {_band(res['grid_mps'])}"))
     p = out / "flutter_vg_vf.png"
     fig.tight_layout()
     fig.savefig(p, dpi=110)
@@ -264,9 +267,12 @@ def plot(res: dict, out) -> list:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "Results and V-g / V-f plots: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    parser.add_argument("--speeds", metavar="START:STOP:STEP", type=common.T.range_of("m/s", 0.0, True),
-                        default=common.FromConfig("analyses.flutter_speeds_m_s", common.range_text),
-                        help=common.key_help("analyses.flutter_speeds_m_s", "or a,b,c"))
+    parser.add_argument("--speeds", metavar="START:STOP:STEP", type=common.T.speed_grid,
+                        default=common.FromConfig("analyses.flutter_speeds_m_s", common.range_text,
+                                                  common.T.speed_grid, "--speeds"),
+                        help=common.key_help("analyses.flutter_speeds_m_s",
+                                             "or a,b,c: 2 or more increasing airspeeds in (0, "
+                                             f"{common.T.MAX_AIRSPEED_MPS:g}] m/s"))
     parser.add_argument("--no-full", action="store_true",
                         help="skip the full-order checks: the plant's at 0.95 and 1.05 U_F, and by_load_point's "
                              "full_order entries (docs/plant.md 'Load point')")
@@ -287,15 +293,28 @@ def run(args) -> int:
         res["load_point"] = plant.config.load_point
         res["by_load_point"] = by_load_point(plant, speeds, full=not args.no_full, progress=tick)
     common.plot_if_asked(args, plot, res)
-    lines = [f"flutter speed {res['flutter_speed_mps']} m/s, frequency {res['flutter_frequency_hz']} Hz "
-             f"({args.form})"]
+    band = _band(res["grid_mps"])
+    head = f"no flutter in {band}" if res["flutter_speed_mps"] is None else \
+        f"flutter speed {res['flutter_speed_mps']} m/s, frequency {res['flutter_frequency_hz']} Hz"
+    lines = [f"{head} ({args.form})"]
     if "full_order" in res:
-        lines.append(f"full order: {res['full_order']['flutter_speed_mps']} m/s, "
-                     f"{res['full_order']['flutter_frequency_hz']} Hz")
+        lines.append(f"full order: {_point_text(res['full_order'], 'the 0.95-1.05 U_F bracket')}")
     for lp, r in res["by_load_point"].items():
         fo = r.get("full_order")
-        lines.append(f"load point {lp:11s}: {r['flutter_speed_mps']} m/s, {r['flutter_frequency_hz']} Hz"
-                     + (f"; full order {fo['flutter_speed_mps']} m/s, {fo['flutter_frequency_hz']} Hz"
-                        if fo else "") + (" (used)" if lp == res["load_point"] else ""))
+        lines.append(f"load point {lp:11s}: {_point_text(r, band)}"
+                     + (f"; full order {_point_text(fo, band)}" if fo else "")
+                     + (" (used)" if lp == res["load_point"] else ""))
     common.emit(args, res, lines)
     return 0
+
+
+def _band(speeds) -> str:
+    """'20-40 m/s': the airspeeds a flutter search covered."""
+    return f"{float(np.min(speeds)):g}-{float(np.max(speeds)):g} m/s"
+
+
+def _point_text(r: dict, band: str) -> str:
+    """'38.2 m/s, 11.4 Hz', or 'no flutter in 20-40 m/s' when the search found none."""
+    if r.get("flutter_speed_mps") is None:
+        return f"no flutter in {band}"
+    return f"{r['flutter_speed_mps']} m/s, {r['flutter_frequency_hz']} Hz"

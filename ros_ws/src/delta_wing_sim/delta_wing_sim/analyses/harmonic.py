@@ -11,6 +11,7 @@ brief's question at which gust amplitude the branches separate.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -40,16 +41,25 @@ def summary(res: dict) -> dict:
     """Resonance of each branch and the branch separation."""
     up, dn = np.array(res["up"], float), np.array(res["down"], float)
     d = dict(zip(dn[:, 0], dn[:, 1]))
-    common_f = [f for f in up[:, 0] if f in d]
-    diff = np.array([abs(u - d[f]) for f, u in up if f in d])
-    i = int(np.nanargmax(up[:, 1]))
-    j = int(np.nanargmax(dn[:, 1]))
-    k = int(np.nanargmax(diff)) if diff.size else 0
-    return {"up_peak": [float(up[i, 0]), float(up[i, 1])],
-            "down_peak": [float(dn[j, 0]), float(dn[j, 1])],
+    # steps both branches reached (a stopped step's rms is NaN)
+    common_f = [f for f, u in up if f in d and np.isfinite(abs(u - d[f]))]
+    diff = np.array([abs(u - d[f]) for f, u in up if f in common_f])
+
+    def peak(b):   # a branch whose every step stopped (diverged) has no peak
+        ok = np.isfinite(b[:, 1])
+        if not ok.any():
+            return [None, None], float("nan")
+        m = int(np.nanargmax(b[:, 1]))
+        return [float(b[m, 0]), float(b[m, 1])], float(b[m, 1])
+
+    (up_peak, up_max), (down_peak, _) = peak(up), peak(dn)
+    k = int(np.argmax(diff)) if diff.size else 0
+    return {"up_peak": up_peak, "down_peak": down_peak,
             "branch_separation": {"max_abs_rms_difference": float(diff[k]) if diff.size else None,
                                   "at_frequency_hz": float(common_f[k]) if diff.size else None,
-                                  "relative_to_up_peak": float(diff[k] / up[i, 1]) if diff.size else None}}
+                                  # no response (g0 = 0): no peak to be relative to
+                                  "relative_to_up_peak": float(diff[k] / up_max)
+                                  if diff.size and up_max > 0 else None}}
 
 
 def plot(res: dict, out, name="harmonic", lin: dict | None = None) -> list:
@@ -66,7 +76,8 @@ def plot(res: dict, out, name="harmonic", lin: dict | None = None) -> list:
     ax[0].set_title(f"U = {res['speed_mps']} m/s, g0 = {res['amplitude_deg']} deg"
                     f"{' (linear)' if res['linear'] else ''}, in-plane {res['inplane_option']}")
     fu = np.array(res["fft"]["up"])
-    ax[1].semilogy(fu[:, 0], fu[:, 3] / fu[:, 1], "o-", ms=3, label="a(3f)/a(f), up")
+    ratio = np.divide(fu[:, 3], fu[:, 1], out=np.full(len(fu), np.nan), where=fu[:, 1] > 0)
+    ax[1].semilogy(fu[:, 0], ratio, "o-", ms=3, label="a(3f)/a(f), up")
     ax[1].set_xlabel("gust frequency (Hz)")
     ax[1].set_ylabel("3f / f amplitude")
     ax[1].legend()
@@ -79,8 +90,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     common.add_plant_arguments(parser)
     common.config_option(parser, "--speed", "analyses.harmonic_speed_m_s", common.T.airspeed, "U")
     common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
-    common.config_option(parser, "--freqs", "analyses.harmonic_freqs_hz", common.T.range_of("Hz", 0.0),
-                         "START:STOP:STEP", convert=common.range_text, extra="or a,b,c")
+    common.config_option(parser, "--freqs", "analyses.harmonic_freqs_hz",
+                         common.T.range_of("Hz", 0.0, increasing=True, name="frequencies"),
+                         "START:STOP:STEP", convert=common.range_text,
+                         extra="or a,b,c of distinct increasing values")
     common.config_option(parser, "--settle", "analyses.harmonic_settle_s", common.T.float_in("s", 0.0), "S")
     common.config_option(parser, "--measure", "analyses.harmonic_measure_s", common.T.seconds, "S")
 
@@ -89,14 +102,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     freqs = common.parse_range(args.freqs)
     freqs = freqs[freqs > 0]
+    if not freqs.size:
+        raise ValueError(f"--freqs: no frequency > 0 Hz in {args.freqs} (0 Hz, no gust, is skipped)")
+    # one step at the lowest frequency is the longest (whole periods in the measure window)
+    period = 1.0 / float(freqs[0])
+    common.check_run_fits("--measure", args.measure, args.speed)
+    common.check_run_fits("--settle" if period <= args.measure else
+                          f"--freqs (a step at {freqs[0]:g} Hz measures one whole period) / --settle",
+                          args.settle + max(args.measure, period), args.speed)
+    common.check_gust("--freqs", {"mode": "harmonic", "frequency_hz": float(freqs[-1]),
+                                  "amplitude_deg": args.amplitude_deg}, args.speed)
     plant = common.plant_from_args(args, args.speed)
     with common.progress(args, "harmonic: up and down", 2 * len(freqs)) as tick:
         res = harmonic_response(plant, freqs, args.amplitude_deg, args.settle, args.measure,
                                 progress=tick)
-    common.plot_if_asked(args, plot, res)
+    stopped = {b: s for b, s in res["status"].items() if s != "ok"}
+    if not stopped:
+        common.plot_if_asked(args, plot, res)
     bs = res["branch_separation"]
+
+    def pk(p):
+        return "none (stopped)" if p[1] is None else f"{p[1]:.4f} rms w/h at {p[0]} Hz"
     common.emit(args, res, [
-        f"up peak {res['up_peak'][1]:.4f} rms w/h at {res['up_peak'][0]} Hz; down peak "
-        f"{res['down_peak'][1]:.4f} at {res['down_peak'][0]} Hz",
-        f"max |up - down| = {bs['max_abs_rms_difference']:.4f} at {bs['at_frequency_hz']} Hz"])
+        f"up peak {pk(res['up_peak'])}; down peak {pk(res['down_peak'])}",
+        "max |up - down| = " + ("none (no common steps)" if bs["max_abs_rms_difference"] is None else
+                                f"{bs['max_abs_rms_difference']:.4f} at {bs['at_frequency_hz']} Hz")])
+    if stopped:
+        print("rig harmonic: the run stopped: " + "; ".join(f"{b} branch: {s}" for b, s in stopped.items()),
+              file=sys.stderr)
+        return 1
     return 0

@@ -9,6 +9,7 @@ reports the plant's reason.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -25,11 +26,12 @@ def lco_response(plant, disturbance_w_over_h: float, duration_s: float, window_s
     n = int(round(duration_s / plant.dt))
     g = np.zeros(n) if gust is None else gust
     r = common.run_gust(plant, g, progress)
-    nw = int(round(window_s / plant.dt))
+    nw = max(1, int(round(window_s / plant.dt)))
     w = r.w_over_h[-nw:]
-    f, amp = spectrum(w, plant.dt)
-    out = {"speed_mps": plant.U, "frequency_hz": dominant_frequency(w, plant.dt),
-           "rms_w_over_h": common.rms(w), "peak_w_over_h": float(np.max(np.abs(w))),
+    f, amp = spectrum(w, plant.dt) if w.size >= 4 else (np.zeros(0), np.zeros(0))
+    moving = w.size >= 4 and bool(np.ptp(w) > 0)   # at rest (no disturbance): no frequency
+    out = {"speed_mps": plant.U, "frequency_hz": dominant_frequency(w, plant.dt) if moving else None,
+           "rms_w_over_h": common.rms(w), "peak_w_over_h": float(np.max(np.abs(w))) if w.size else 0.0,
            "status": r.reason, "diverged": r.diverged}
     out["_series"] = (r.t, r.w_over_h)
     out["_spectrum"] = (f, amp)
@@ -45,7 +47,8 @@ def plot(res: dict, out, name="lco") -> list:
     ax[0].plot(t, w, lw=0.6)
     ax[0].set_xlabel("t (s)")
     ax[0].set_ylabel("w/h")
-    ax[0].set_title(f"U = {res['speed_mps']:.1f} m/s: f = {res['frequency_hz']:.2f} Hz, "
+    freq = "no oscillation" if res["frequency_hz"] is None else f"f = {res['frequency_hz']:.2f} Hz"
+    ax[0].set_title(f"U = {res['speed_mps']:.1f} m/s: {freq}, "
                     f"rms = {res['rms_w_over_h']:.3f}")
     ax[1].semilogy(f, a + 1e-12)
     ax[1].set_xlim(0, 100)
@@ -58,17 +61,31 @@ def public(res: dict) -> dict:
     return {k: v for k, v in res.items() if not k.startswith("_")}
 
 
+#: Largest |initial w/h| the command takes: the von Karman plate model is meant for w ~ h (brief s.2,
+#: plant.yaml divergence_bound_w_over_h); at 44 m/s a start from 20 h already ends in divergence.
+MAX_DISTURBANCE_W_OVER_H = 10.0
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "The limit cycle above flutter: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
     common.config_option(parser, "--speed", "analyses.lco_speed_m_s", common.T.airspeed, "U")
-    common.config_option(parser, "--disturbance", "analyses.lco_disturbance_w_over_h", common.T.finite_float, "W_OVER_H")
-    common.config_option(parser, "--duration", "analyses.lco_duration_s", common.T.seconds, "S")
-    common.config_option(parser, "--window", "analyses.lco_window_s", common.T.seconds, "S")
+    common.config_option(parser, "--disturbance", "analyses.lco_disturbance_w_over_h",
+                         common.T.float_in("w/h", -MAX_DISTURBANCE_W_OVER_H, False, MAX_DISTURBANCE_W_OVER_H,
+                                           name="w/h"),
+                         "W_OVER_H", extra=f"within +-{MAX_DISTURBANCE_W_OVER_H:g} (a few plate thicknesses: "
+                                           "the von Karman model is meant for w ~ h)")
+    common.config_option(parser, "--duration", "analyses.lco_duration_s", common.T.seconds, "S",
+                         extra="at least 4 time steps dt = dx/U, no more than fit in memory")
+    common.config_option(parser, "--window", "analyses.lco_window_s", common.T.seconds, "S",
+                         extra="<= --duration")
 
 
 @common.command("lco")
 def run(args) -> int:
+    common.check_disturbance(args)
+    common.check_run_fits("--duration", args.duration, args.speed)
+    common.check_run_fits("--window", args.window, args.speed)
     plant = common.plant_from_args(args, args.speed)
     n = int(round(args.duration / plant.dt))
     with common.progress(args, f"lco at {args.speed:g} m/s", n) as tick:
@@ -76,7 +93,11 @@ def run(args) -> int:
                            progress=tick if common.show_progress(args) else None)
     common.plot_if_asked(args, plot, res)
     pub = public(res)
-    common.emit(args, pub, [f"U = {args.speed} m/s: f = {pub['frequency_hz']:.3f} Hz, rms w/h = "
+    freq = "no oscillation" if pub["frequency_hz"] is None else f"f = {pub['frequency_hz']:.3f} Hz"
+    common.emit(args, pub, [f"U = {args.speed} m/s: {freq}, rms w/h = "
                             f"{pub['rms_w_over_h']:.4f}, peak w/h = {pub['peak_w_over_h']:.4f} "
                             f"({pub['status']})"])
+    if pub["diverged"]:
+        print(f"rig lco: the run stopped before {args.duration:g} s: {pub['status']}", file=sys.stderr)
+        return 1
     return 0

@@ -113,13 +113,17 @@ def write_csv(res: dict, path) -> None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "rms versus airspeed: docs/plant.md (section Results)."
     common.add_plant_arguments(parser)
-    common.config_option(parser, "--freqs", "analyses.rms_freqs_hz", common.T.range_of("Hz", 0.0), "F1,F2,...",
-                         convert=common.list_text, extra="or START:STOP:STEP")
-    common.config_option(parser, "--speeds", "analyses.rms_speeds_m_s", common.T.range_of("m/s", 0.0, True),
-                         "START:STOP:STEP", convert=common.range_text, extra="or a,b,c")
+    common.config_option(parser, "--freqs", "analyses.rms_freqs_hz",
+                         common.T.range_of("Hz", 0.0, increasing=True, name="frequencies"), "F1,F2,...",
+                         convert=common.list_text, extra="distinct, increasing; or START:STOP:STEP")
+    common.config_option(parser, "--speeds", "analyses.rms_speeds_m_s", common.T.speed_list,
+                         "START:STOP:STEP", convert=common.range_text,
+                         extra=f"or a,b,c: distinct increasing airspeeds in (0, {common.T.MAX_AIRSPEED_MPS:g}] m/s")
     common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
-    common.config_option(parser, "--duration", "analyses.rms_duration_s", common.T.seconds, "S")
-    common.config_option(parser, "--window", "analyses.rms_window_s", common.T.seconds, "S")
+    common.config_option(parser, "--duration", "analyses.rms_duration_s", common.T.seconds, "S",
+                         extra="no more than fit in memory")
+    common.config_option(parser, "--window", "analyses.rms_window_s", common.T.seconds, "S",
+                         extra="<= --duration")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler (default: a local cluster)")
     parser.add_argument("--workers", type=common.T.positive_int, default=2, metavar="N",
@@ -128,6 +132,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 @common.command("rms-vs-speed")
 def run(args) -> int:
+    speeds = common.parse_range(args.speeds)
+    fastest, slowest = float(speeds[-1]), float(speeds[0])   # most time steps / lowest Nyquist
+    common.check_run_fits("--duration", args.duration, fastest)
+    common.check_run_fits("--window", args.window, slowest)
+    freqs = common.parse_range(args.freqs)
+    if freqs[-1] > 0:
+        common.check_gust("--freqs", {"mode": "harmonic", "frequency_hz": float(freqs[-1]),
+                                      "amplitude_deg": args.amplitude_deg}, slowest)
     res = rms_vs_speed(common.parse_range(args.speeds), common.parse_range(args.freqs),
                        args.amplitude_deg, args.duration, args.window, not args.linear, args.inplane,
                        scheduler=args.scheduler, n_workers=args.workers,

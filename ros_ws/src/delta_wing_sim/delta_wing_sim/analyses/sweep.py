@@ -11,6 +11,7 @@ continues ``tail_s`` after the sweep ends.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 from gust_generator.sources.factory import build_source
@@ -98,13 +99,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--direction", choices=("up", "down"), default="up",
                         help="sweep from f-low to f-high (up) or back (down)")
     common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
-    common.config_option(parser, "--duration", "analyses.sweep_duration_s", common.T.seconds, "S")
+    common.config_option(parser, "--duration", "analyses.sweep_duration_s", common.T.seconds, "S",
+                         extra="no more than fit in memory")
     common.config_option(parser, "--f-low", "analyses.sweep_f_low_hz", common.T.float_in("Hz", 0.0), "HZ")
     common.config_option(parser, "--f-high", "analyses.sweep_f_high_hz", common.T.hertz, "HZ")
 
 
 @common.command("sweep")
 def run(args) -> int:
+    # the sweep source's arrays (time, phase, frequency) on top of the run's
+    common.check_run_fits("--duration", args.duration + TAIL_S, args.speed, 2 * common.BYTES_PER_STEP)
+    common.check_gust("--f-high", {"mode": "sweep-up", "amplitude_deg": args.amplitude_deg,
+                                   "duration_s": args.duration, "f_start_hz": args.f_low,
+                                   "f_end_hz": args.f_high}, args.speed)
     plant = common.plant_from_args(args, args.speed)
     n = int(round((args.duration + TAIL_S) / plant.dt))
     with common.progress(args, f"sweep {args.direction}", n) as tick:
@@ -114,5 +121,9 @@ def run(args) -> int:
     common.plot_if_asked(args, plot, res)
     pub = public(res)
     common.emit(args, pub, [f"sweep {args.direction}: envelope peak {pub['peak_amplitude_w_over_h']:.4f} "
-                            f"w/h at t = {pub['peak_time_s']:.3f} s (f = {pub['peak_frequency_hz']:.2f} Hz)"])
+                            f"w/h at t = {pub['peak_time_s']:.3f} s (f = {pub['peak_frequency_hz']:.2f} Hz)"
+                            + ("" if pub["status"] == "ok" else f" ({pub['status']})")])
+    if pub["status"] != "ok":
+        print(f"rig sweep: the run stopped before the sweep's end: {pub['status']}", file=sys.stderr)
+        return 1
     return 0
