@@ -35,6 +35,20 @@ BAD = [
     ('harmonic --freqs 1,x,3', '--freqs'),
     ('rms-vs-speed --speeds 50:5:1', '--speeds'),
     ('rms-vs-speed --freqs -1,10', '--freqs'),
+    # a V-g grid needs 2 or more distinct increasing speeds (these ran and printed 'None m/s')
+    ('flutter --speeds 20,20,20', '--speeds'),
+    ('flutter --speeds 30,20,10', '--speeds'),
+    ('flutter --speeds 20', '--speeds'),
+    ('flutter --speeds 20:40:100', '--speeds'),     # a STEP longer than the range: one speed
+    ('flutter --speeds 50:70:1', '--speeds'),       # beyond the plant's 60 m/s
+    ('rms-vs-speed --speeds 5,5', '--speeds'),
+    ('rms-vs-speed --speeds 70', '--speeds'),
+    ('harmonic --freqs 0', '--freqs'),              # 0 Hz is skipped: nothing left (IndexError)
+    ('harmonic --freqs 0,0', '--freqs'),
+    ('harmonic --freqs 1,500', '--freqs'),          # above the plant rate's Nyquist at 20 m/s
+    ('rms-vs-speed --speeds 0.1,1 --freqs 0,1e6', '--freqs'),   # was a Dask worker traceback
+    ('sweep --f-high 1e6', '--f-high'),
+    ('rms-vs-speed --freqs 10,1', '--freqs'),
     # numbers and units
     ('harmonic --amplitude-deg -1', '--amplitude-deg'),
     ('harmonic --amplitude-deg nan', '--amplitude-deg'),
@@ -42,6 +56,32 @@ BAD = [
     ('rms-vs-speed --amplitude-deg inf', '--amplitude-deg'),
     ('harmonic --speed -20', '--speed'),
     ('lco --duration 0', '--duration'),
+    # airspeeds within the plant's limit, runs that fit in memory (these were ArrayMemoryError
+    # tracebacks or ran for ever), runs of at least a few time steps
+    ('lco --speed 1e9', '--speed'),
+    ('harmonic --speed 61', '--speed'),
+    ('gust --airspeed 1e9', '--airspeed'),
+    ('lco --duration 1e9', '--duration'),
+    ('sweep --duration 1e9', '--duration'),
+    ('harmonic --settle 1e9', '--settle'),
+    ('harmonic --measure 1e9', '--measure'),
+    ('rms-vs-speed --duration 1e9', '--duration'),
+    ('lco --speed 1e-4 --duration 1 --window 1', '--duration'),   # dt = dx/U = 254 s: no step
+    ('gust --duration 1e9', '--duration'),
+    ('gust --rate 1e12', '--rate'),
+    ('gust --duration 1e-9', '--duration'),
+    # command-line values held to the file's cross-field rules
+    ('lco --window 10 --duration 1', '--window'),
+    ('lco --duration 1', '--window'),                # the file's 2 s window > 1 s
+    ('rms-vs-speed --window 10 --duration 1 --speeds 5:6:1 --freqs 1', '--window'),
+    ('sweep --f-low 50 --f-high 40', '--f-high'),
+    # the initial disturbance: a few plate thicknesses at most (1e300 was an overflow warning and
+    # 'argmax of an empty sequence')
+    ('lco --disturbance 1e300', '--disturbance'),
+    ('lco --disturbance -11', '--disturbance'),
+    # zero where zero means nothing (was a RuntimeWarning and rc 0)
+    ('gust --mode harmonic --frequency-hz 0', '--frequency-hz'),
+    ('gust --set periods=[1', '--set'),             # was a 49-line YAML traceback
     ('sweep --f-high 0', '--f-high'),
     ('rms-vs-speed --workers 0', '--workers'),
     ('aero --ra abc', '--ra'),
@@ -276,3 +316,65 @@ def test_bind_address():
             T.bind_address(bad)
     with socket.socket() as s:
         s.bind(('127.0.0.1', 0))   # the check binds port 0: it never takes a port a server needs
+
+
+# -- the dispatcher: unknown commands, Ctrl-C ------------------------------------------------------
+
+def test_unknown_command_is_one_line_with_a_close_match(tmp_path):
+    for line, hint in (('nosuchcmd', None), ('fluter', "did you mean 'flutter'?")):
+        p = _run_here(line, tmp_path)
+        assert p.returncode == 2 and len(p.stderr.splitlines()) == 1, p.stderr
+        assert p.stderr.startswith(f"rig: unknown command '{line}'") and 'rig --help' in p.stderr
+        assert (hint in p.stderr) if hint else 'did you mean' not in p.stderr
+
+
+def test_keyboard_interrupt_is_one_line_exit_130(monkeypatch, tmp_path):
+    from delta_wing_sim.analyses import flutter
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(flutter, 'run', interrupted)
+    try:
+        p = _run_here('flutter', tmp_path)
+    except KeyboardInterrupt:   # let through by main (the old code): a failure, not pytest's stop
+        pytest.fail('KeyboardInterrupt escaped cli.main')
+    assert p.returncode == 130 and p.stderr == 'rig flutter: interrupted\n', p.stderr
+
+
+def test_ctrl_c_on_a_running_command_is_one_line_exit_130(ros_env):
+    """SIGINT to a real `rig gust` process (a long record) while it runs: one line, exit 130."""
+    import signal
+    import time
+    p = subprocess.Popen([sys.executable, '-m', 'deltawing_bringup.cli', 'gust', '--mode', 'dryden',
+                          '--duration', '200000'], env=ros_env, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+    time.sleep(4.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and err == 'rig gust: interrupted\n', (p.returncode, err[-2000:])
+
+
+# -- the new checks on their own -------------------------------------------------------------------
+
+@pytest.mark.parametrize('text,why', [
+    ('20,20,20', 'distinct and increasing'), ('30,20,10', 'distinct and increasing'),
+    ('20', 'at least 2'), ('20:40:100', 'STEP <= STOP - START'), ('50:70:1', '<= 60 m/s')])
+def test_speed_grid_refusals(text, why):
+    with pytest.raises(T.OptionError, match=why):
+        T.speed_grid(text)
+
+
+def test_speed_grid_and_list_accept():
+    assert T.speed_grid('20,40') == '20,40' and T.speed_grid('5:60:1') == '5:60:1'
+    assert T.speed_list('20') == '20'
+    assert T.airspeed('60') == 60.0
+    with pytest.raises(T.OptionError, match='<= 60 m/s'):
+        T.airspeed('60.5')
+
+
+def test_memory_check():
+    have = T.available_memory_bytes()
+    assert have is None or have > 0
+    T.check_fits_memory('--duration', 1000, 8)          # 8 kB fits anywhere
+    with pytest.raises(T.OptionError, match=r'^--duration: .* more than the .* available'):
+        T.check_fits_memory('--duration', 1e18, 8)
