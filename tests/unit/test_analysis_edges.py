@@ -57,3 +57,19 @@ def test_edges_without_warnings(line, code, out, err, results):
         assert p.stderr == '', p.stderr[-2000:]
     else:
         assert len(p.stderr.splitlines()) == 1 and err in p.stderr, p.stderr[-2000:]
+
+
+def test_ctrl_c_stops_a_long_run_at_once():
+    """A long lco run (one compiled plant call used to hold Ctrl-C for the whole run, ~1 min here,
+    then a KeyboardInterrupt traceback): SIGINT while it runs ends it within seconds, one line, 130."""
+    import signal
+    import time
+    p = subprocess.Popen([sys.executable, '-m', 'deltawing_bringup.cli', 'lco', '--duration', '20000',
+                          '--window', '1'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         stdin=subprocess.DEVNULL)
+    time.sleep(6.0)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130 and err == 'rig lco: interrupted\n', (p.returncode, err[-2000:])
+    assert time.monotonic() - t0 < 10.0

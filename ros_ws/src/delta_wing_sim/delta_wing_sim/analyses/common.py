@@ -333,20 +333,28 @@ def progress(args, label: str, total: float):
         yield lambda n=1: bar.advance(task, n)
 
 
+#: Most time steps of one compiled plant call: Python sees Ctrl-C only between calls, so a long run
+#: goes in pieces of this many (about a second each) and stops within one of them.
+MAX_PIECE_STEPS = 2 ** 18
+
+
 def run_gust(plant, gust, progress=None, pieces: int = 50) -> RunResult:
     """plant.run(gust) without mode histories; with ``progress(n_samples)``, in pieces so a bar
-    can move (the plant keeps its state between calls, so the result is the same)."""
-    if progress is None:
-        return plant.run(gust, record_modes=False)
+    can move, and always in pieces of at most MAX_PIECE_STEPS so Ctrl-C stops it (the plant keeps
+    its state between calls, so the result is the same)."""
     gust = np.asarray(gust, float)
-    edges = np.linspace(0, gust.size, max(1, pieces) + 1).astype(int)
+    if progress is None and gust.size <= MAX_PIECE_STEPS:
+        return plant.run(gust, record_modes=False)
+    tick = progress if progress is not None else (lambda n: None)
+    pieces = max(1, pieces if progress is not None else 1, -(-gust.size // MAX_PIECE_STEPS))
+    edges = np.linspace(0, gust.size, pieces + 1).astype(int)
     parts = []
     for a, b in zip(edges[:-1], edges[1:]):
         if b <= a:
             continue
         r = plant.run(gust[a:b], record_modes=False)
         parts.append(r)
-        progress(b - a)
+        tick(b - a)
         if r.status != 0:
             break
     if not parts:

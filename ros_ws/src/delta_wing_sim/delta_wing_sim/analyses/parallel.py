@@ -7,6 +7,7 @@ but plain parameters crosses the wire.
 """
 from __future__ import annotations
 
+import logging
 from contextlib import contextmanager
 
 
@@ -21,8 +22,10 @@ def dask_client(scheduler: str | None = None, n_workers: int = 2):
         finally:
             client.close()
         return
+    # the workers' own log lines (a task cancelled by Ctrl-C, a failed task: its error comes back
+    # through the future and is reported once, by the command) stay off the user's terminal
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+                           dashboard_address=None, silence_logs=logging.CRITICAL)
     client = Client(cluster)
     try:
         yield client
