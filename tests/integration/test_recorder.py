@@ -148,8 +148,8 @@ def test_bad_files_give_clear_errors(tmp_path, ros_env, content):
         out = subprocess.run([sys.executable, '-m', 'deltawing_bringup.cli', 'bag', action, str(bag)],
                              env=ros_env, capture_output=True, text=True, timeout=60)
         assert 'Traceback' not in out.stderr, out.stderr
-        if content[:8] != b'\x89MCAP0\r\n':
-            assert out.returncode == 1 and 'not an MCAP file' in out.stderr
+        if content[:8] != b'\x89MCAP0\r\n':   # not a bag at all: bad input, exit 2 (a damaged bag: 1)
+            assert out.returncode == 2 and 'not an MCAP file' in out.stderr and len(out.stderr.splitlines()) == 1
 
 
 def test_keeps_up_with_ten_times_the_rig_rate(tmp_path, ros_env):
