@@ -32,6 +32,9 @@ CASES = [
     ('lco --linear --speed 60 --duration 3 --window 1', 1, 'divergence bound', 'rig lco: the run stopped'),
     ('harmonic --linear --speed 60 --freqs 5,10', 1, 'none (stopped)', 'rig harmonic: the run stopped'),
     ('sweep --linear --speed 60', 1, 'divergence bound', 'rig sweep: the run stopped'),
+    # more modes than the lattice has (was clipped to 525 and reported as R_a = 100000)
+    ('aero --ra 100000', 2, '', 'rig aero: --ra: the lattice has 525'),
+    ('aero --ra 525', 0, 'R_a = 525', None),
 ]
 
 

@@ -34,6 +34,8 @@ def report() -> dict:
     p = pencil.build_pencil(lat)
     ea, hit = cache.cached_eigen_analysis(p)
     t_eig = time.perf_counter() - t0
+    if RA > ea.z.size:   # was clipped silently: R_a = 100000 reported as if retained
+        raise ValueError(f"--ra: the lattice has {ea.z.size} aerodynamic modes to retain, got {RA}")
     ls = analysis.lift_slope(lat)
     errs = analysis.rom_error_study(p, ea, ra_list=sorted({1, 3, 5, 9, 15, 25, RA}))
     return {
