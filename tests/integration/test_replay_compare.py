@@ -267,7 +267,7 @@ def test_bad_bags_give_every_command_a_clear_error(source_bag, tmp_path, capsys,
     """Garbage (not MCAP), a directory without files, a bag cut inside its first chunk, a
     garbage UFF/CSV: every command exits non-zero with a message naming the file, no
     traceback (`bag info` shows a bag cut early as INCOMPLETE: that is its job); the plant-less
-    launch on garbage fails with the replay's message. A bag cut half-way is used up to the
+    launch on garbage is refused before any node starts. A bag cut half-way is used up to the
     damage, with a warning naming the file."""
     garbage = tmp_path / 'garbage'
     garbage.mkdir()
@@ -299,7 +299,9 @@ def test_bad_bags_give_every_command_a_clear_error(source_bag, tmp_path, capsys,
         assert code != 0 and what in err and 'Traceback' not in err, (argv, err)
     p = rig(['launch', os.path.join(SCENARIOS, 'plantless_replay.yaml'), '--set', f'replay.bag={garbage}'], ros_env)
     o, e = p.communicate(timeout=120)
-    assert p.returncode == 1 and 'not an MCAP file' in o and 'FAILED: replay exited with code' in o and 'Traceback' not in o + e, o + e
+    # refused before anything starts (the launcher checks the bag a node is to play): one line, exit 2
+    assert p.returncode == 2 and 'not an MCAP file' in e and str(garbage) in e and len(e.strip().splitlines()) == 1, o + e
+    assert 'started' not in o and 'Traceback' not in o + e, o + e
     half = str(tmp_path / 'cut_half')
     # what the first half of the file holds depends on where the chunks fell: compared (0) or, when
     # it holds no stream in common with A, 'nothing comparable' (3); either way the damage is named

@@ -245,6 +245,16 @@ def test_a_bag_parameter_must_name_an_mcap_bag(tmp_path, capsys, monkeypatch, sc
     assert ('no .mcap files' if junk == 'empty_dir' else 'is not an MCAP file') in err[0], err
 
 
+@pytest.mark.parametrize('spec, words', [('nosuch=sine:5:1', "'nosuch' is not a role of a channel of"),
+                                         ('gust_angle=sine:1e6:0.01', 'Nyquist')])
+def test_daq_sim_synthetic_signals_are_checked_against_the_map(tmp_path, capsys, monkeypatch, spec, words):
+    """The launcher checks synthetic signals with the run's channel map (roles, below the DAQ's
+    Nyquist) before anything starts; it started the graph and the daq_sim exited 2."""
+    given = ['--set', f'daq_sim.synthetic={spec}', '--set', "daq_sim.bag=''", '--set', 'daq_sim.duration_s=2']
+    code, err = _refused([os.path.join(SCENARIOS, 'tunnel_ingest_udp.yaml'), *given], capsys, monkeypatch)
+    assert code == 2 and len(err) == 1 and 'nodes.daq_sim.parameters.synthetic' in err[0] and words in err[0], err
+
+
 def test_a_gust_config_file_out_of_range_names_its_line(tmp_path, capsys, monkeypatch):
     """Audit 28: amplitude_deg: 45 in a gust config given by --set gust_generator.config_file= was
     refused with no file, line or key."""

@@ -156,14 +156,14 @@ def _ingest(spec, p):
 
 
 def _daq_sim(spec, p):
-    _channel_map(spec, p)
+    cmap = _channel_map(spec, p)
     if bool(p['bag']) == bool(p['synthetic']):
         raise _fail(spec, 'bag', 'give the bag to play (e.g. --set daq_sim.bag=out/demo/bag) or synthetic signals')
     if p['bag']:
         _bag(spec, p)
     if p['synthetic']:
         from ..tunnel.emulator import synthetic_signals
-        _loads('synthetic signals', spec, 'synthetic', lambda: synthetic_signals(p['synthetic']))
+        _loads('synthetic signals', spec, 'synthetic', lambda: synthetic_signals(p['synthetic'], cmap))
         if not p['duration_s']:
             raise _fail(spec, 'duration_s', 'synthetic signals need a duration')
 
