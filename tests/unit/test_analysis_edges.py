@@ -27,6 +27,7 @@ CASES = [
     ('harmonic --amplitude-deg 10 --freqs 5 --settle 0.2 --measure 0.1', 0, 'up peak', None),
     ('sweep --amplitude-deg 0 --duration 0.5 --plot {tmp}/s', 0, 'envelope peak 0.0000', None),
     ('gust --rate 1e6 --duration 0.01', 0, '10000 samples', None),
+    ('gust --chunk 1000000000000', 0, 'rsc-sweep:', None),   # was ArrayMemoryError (7 TiB)
     # runs that cannot finish: their reason, exit 1 (harmonic was 'All-NaN slice encountered',
     # lco and sweep exit 0)
     ('lco --linear --speed 60 --duration 3 --window 1', 1, 'divergence bound', 'rig lco: the run stopped'),

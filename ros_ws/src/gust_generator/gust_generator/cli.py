@@ -122,6 +122,7 @@ def generate(source, n: int, sample_rate_hz: float, chunk: int) -> np.ndarray:
     """The record as the node produces it: consecutive chunks of `chunk` samples."""
     if chunk < 1:
         raise ValueError(f'--chunk must be >= 1, got {chunk}')
+    chunk = min(chunk, max(n, 1))   # a chunk longer than the record is the record (--chunk 1e12 allocated 7 TiB)
     parts = [x for _, x in source.chunks(sample_rate_hz, chunk, count=-(-n // chunk))]
     return np.concatenate(parts)[:n] if parts else np.zeros(0)
 
