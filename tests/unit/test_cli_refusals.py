@@ -41,6 +41,8 @@ BAD = [
     ('flutter --speeds 20', '--speeds'),
     ('flutter --speeds 20:40:100', '--speeds'),     # a STEP longer than the range: one speed
     ('flutter --speeds 50:70:1', '--speeds'),       # beyond the plant's 60 m/s
+    ('flutter --speeds 1e-300,1e-299', '--speeds'),  # below 0.1 m/s (overflow warnings, traceback)
+    ('lco --speed 0.05', '--speed'),
     ('rms-vs-speed --speeds 5,5', '--speeds'),
     ('rms-vs-speed --speeds 70', '--speeds'),
     ('harmonic --freqs 0', '--freqs'),              # 0 Hz is skipped: nothing left (IndexError)
@@ -66,7 +68,7 @@ BAD = [
     ('harmonic --settle 1e9', '--settle'),
     ('harmonic --measure 1e9', '--measure'),
     ('rms-vs-speed --duration 1e9', '--duration'),
-    ('lco --speed 1e-4 --duration 1 --window 1', '--duration'),   # dt = dx/U = 254 s: no step
+    ('lco --speed 0.1 --duration 0.5 --window 0.5', '--duration'),   # dt = dx/U = 0.25 s: 2 steps
     ('gust --duration 1e9', '--duration'),
     ('gust --rate 1e12', '--rate'),
     ('gust --duration 1e-9', '--duration'),

@@ -70,8 +70,12 @@ finite_float = float_in(name='finite number')
 amplitude_deg = float_in('deg', minimum=0.0, name='amplitude in deg')
 seconds = float_in('s', minimum=0.0, exclusive=True, name='duration in s')
 hertz = float_in('Hz', minimum=0.0, exclusive=True, name='frequency in Hz')
-#: an airspeed the plant runs at: (0, MAX_AIRSPEED_MPS] (deltawing_contract.limits)
-airspeed = float_in('m/s', minimum=0.0, exclusive=True, maximum=MAX_AIRSPEED_MPS, name='airspeed in m/s')
+#: Slowest airspeed a command takes: at 0.1 m/s the plant's step dt = dx/U is 0.25 s, longer than
+#: the period of every plate mode (the first is ~7.5 Hz), so slower runs mean nothing (and at
+#: 1e-300 m/s the aerodynamic matrices overflow).
+MIN_AIRSPEED_MPS = 0.1
+#: an airspeed the plant runs at: [MIN_AIRSPEED_MPS, MAX_AIRSPEED_MPS] (deltawing_contract.limits)
+airspeed = float_in('m/s', minimum=MIN_AIRSPEED_MPS, maximum=MAX_AIRSPEED_MPS, name='airspeed in m/s')
 positive_int = int_in(minimum=1, name='positive integer')
 non_negative_int = int_in(minimum=0, name='integer >= 0')
 port = int_in(1, 65535, name='port')
@@ -143,10 +147,10 @@ def range_of(unit='', minimum=None, exclusive=False, name='range', maximum=None,
 
 
 #: an airspeed grid to bracket on (flutter's V-g search): 2 or more increasing airspeeds the plant runs at
-speed_grid = range_of('m/s', 0.0, True, name='airspeed grid', maximum=MAX_AIRSPEED_MPS, min_points=2,
+speed_grid = range_of('m/s', MIN_AIRSPEED_MPS, name='airspeed grid', maximum=MAX_AIRSPEED_MPS, min_points=2,
                       increasing=True)
 #: airspeeds of a map (one or more, distinct, increasing), each one the plant runs at
-speed_list = range_of('m/s', 0.0, True, name='airspeeds', maximum=MAX_AIRSPEED_MPS, increasing=True)
+speed_list = range_of('m/s', MIN_AIRSPEED_MPS, name='airspeeds', maximum=MAX_AIRSPEED_MPS, increasing=True)
 
 
 def available_memory_bytes():

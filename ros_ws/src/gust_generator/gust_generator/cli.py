@@ -45,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='parameter file (default: config/<mode>.yaml of the package)')
     parser.add_argument('--set', metavar='KEY=VALUE', action='append', default=[],
                         help='override one config value (a YAML value; repeatable), e.g. --set periods=3')
-    parser.add_argument('--airspeed', type=T.airspeed, metavar='U', help="airspeed, m/s, in (0, 60] (default: the config file's airspeed_m_s)")
+    parser.add_argument('--airspeed', type=T.airspeed, metavar='U', help="airspeed, m/s, in [0.1, 60] (default: the config file's airspeed_m_s)")
     parser.add_argument('--rate', type=T.hertz, metavar='HZ',
                         help='sample rate, Hz; rate x duration samples must fit in memory (default: the plant '
                              'rate U / dx, dx = c / 15)')

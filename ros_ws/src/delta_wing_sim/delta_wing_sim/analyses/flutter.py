@@ -271,8 +271,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         default=common.FromConfig("analyses.flutter_speeds_m_s", common.range_text,
                                                   common.T.speed_grid, "--speeds"),
                         help=common.key_help("analyses.flutter_speeds_m_s",
-                                             "or a,b,c: 2 or more increasing airspeeds in (0, "
-                                             f"{common.T.MAX_AIRSPEED_MPS:g}] m/s"))
+                                             "or a,b,c: 2 or more increasing airspeeds in "
+                                             f"[{common.T.MIN_AIRSPEED_MPS:g}, {common.T.MAX_AIRSPEED_MPS:g}] m/s"))
     parser.add_argument("--no-full", action="store_true",
                         help="skip the full-order checks: the plant's at 0.95 and 1.05 U_F, and by_load_point's "
                              "full_order entries (docs/plant.md 'Load point')")

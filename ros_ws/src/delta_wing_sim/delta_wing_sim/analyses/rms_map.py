@@ -118,7 +118,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                          convert=common.list_text, extra="distinct, increasing; or START:STOP:STEP")
     common.config_option(parser, "--speeds", "analyses.rms_speeds_m_s", common.T.speed_list,
                          "START:STOP:STEP", convert=common.range_text,
-                         extra=f"or a,b,c: distinct increasing airspeeds in (0, {common.T.MAX_AIRSPEED_MPS:g}] m/s")
+                         extra=f"or a,b,c: distinct increasing airspeeds in [{common.T.MIN_AIRSPEED_MPS:g}, "
+                               f"{common.T.MAX_AIRSPEED_MPS:g}] m/s")
     common.config_option(parser, "--amplitude-deg", "analyses.harmonic_amplitude_deg", common.T.amplitude_deg, "DEG")
     common.config_option(parser, "--duration", "analyses.rms_duration_s", common.T.seconds, "S",
                          extra="no more than fit in memory")
