@@ -84,6 +84,8 @@ BAD = [
     # zero where zero means nothing (was a RuntimeWarning and rc 0)
     ('gust --mode harmonic --frequency-hz 0', '--frequency-hz'),
     ('gust --set periods=[1', '--set'),             # was a 49-line YAML traceback
+    ('gust --amplitude-deg 1', '--amplitude-deg'),  # rsc-sweep has an amplitude table, no amplitude_deg
+    ('gust --mode dryden --frequency-hz 5', '--frequency-hz'),
     ('sweep --f-high 0', '--f-high'),
     ('rms-vs-speed --workers 0', '--workers'),
     ('aero --ra abc', '--ra'),

@@ -85,8 +85,14 @@ def gust_config(args) -> dict:
     named = {'airspeed_m_s': args.airspeed, 'seed': args.seed,
              'amplitude_deg': args.amplitude_deg, 'frequency_hz': args.frequency_hz,
              'csv_path': args.csv}
+    flags = {'airspeed_m_s': '--airspeed', 'seed': '--seed', 'amplitude_deg': '--amplitude-deg',
+             'frequency_hz': '--frequency-hz', 'csv_path': '--csv'}
+    keys = config.mode_schema(cfg['mode']).fields if cfg['mode'] in factory.MODES else None
     for key, value in named.items():
         if value is not None:
+            if keys is not None and key not in keys:   # was 'options (...): amplitude_deg: unknown key'
+                raise ValueError(f"{flags[key]}: mode {cfg['mode']} has no {key} (its keys: "
+                                 f"{', '.join(k for k in keys if k != 'mode')})")
             cfg.pop('amplitude_rad' if key == 'amplitude_deg' else None, None)
             cfg[key] = value
     for item in args.set:
