@@ -6,7 +6,8 @@ the recorder, and the Rerun bridge serving the live dashboard on localhost. Whil
 of every process (node, recorder, launcher) is sampled from /proc every 10 s. Printed JSON: lost
 chunks (sequence gaps of every stream), lag behind the wall clock and its growth (first vs last
 60 s), gust-to-vibrometer latency, RSS of each process at start (after 20 s) and at the end, and
-the machine. Run: source tools/env.sh && python bench/bench_soak.py [SECONDS]
+the machine; every_60s_mib is each process's RSS once a minute (a plateau is flat memory). Run:
+source tools/env.sh && python bench/bench_soak.py [SECONDS]
 """
 import json
 import os
@@ -85,7 +86,8 @@ def main():
         return 1
     a = live.analyse(bag)
     rss = {n: {'start_mib': round(s[min(1, len(s) - 1)][1] / 1024, 1), 'end_mib': round(s[-1][1] / 1024, 1),
-               'max_mib': round(max(k for _, k in s) / 1024, 1), 'samples': len(s)} for n, s in samples.items()}
+               'max_mib': round(max(k for _, k in s) / 1024, 1), 'samples': len(s),
+               'every_60s_mib': [round(k / 1024, 1) for t, k in s if int(t) % 60 < 10]} for n, s in samples.items()}
     result = {'benchmark': 'soak: live 44 m/s LCO with recorder and dashboard', 'seconds': seconds,
               'machine': machine_info(), 'lost_chunks': {k: len(v) for k, v in a['sequence_gaps'].items()},
               'counts': a['counts'], 'sim_seconds': a['sim_seconds'], 'wall_seconds': a['wall_seconds'],
