@@ -158,9 +158,9 @@ def test_bag2rrd_of_the_bag_equals_the_bag_and_the_live_view(run):
 
 
 def test_bag2rrd_bad_input_is_named(tmp_path, ros_env):
-    """A missing bag (refused with the arguments: exit 2) and a directory that is no bag (found
-    reading it: exit 1): one line naming the path, no traceback."""
-    for bag, code in ((tmp_path / 'nope', 2), (tmp_path, 1)):
+    """A missing bag (refused with the arguments) and a directory that is no bag (found reading
+    it): bad input, exit 2, one line naming the path, no traceback."""
+    for bag, code in ((tmp_path / 'nope', 2), (tmp_path, 2)):
         p = subprocess.run([sys.executable, '-m', 'deltawing_bringup.cli', 'bag2rrd', str(bag),
                             str(tmp_path / 'x.rrd')], env=ros_env, capture_output=True, text=True, timeout=60)
         assert p.returncode == code and str(bag) in p.stderr and 'Traceback' not in p.stderr, p.stderr
