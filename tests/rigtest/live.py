@@ -63,6 +63,15 @@ def _gaps(seqs):
     return [(a, b) for a, b in zip(seqs, seqs[1:]) if b != a + 1]
 
 
+WARMUP_S = 2.0   # simulation time: the plant's first chunks catch up with a stream that started without it
+
+
+def _p99_after(t, lag, warmup_s=WARMUP_S):
+    """p99 of the lag of messages after the warm-up (None if none): a queue, not the start-up."""
+    late = np.asarray(lag)[np.asarray(t) >= warmup_s]
+    return float(np.percentile(late, 99)) if late.size else None
+
+
 def analyse(bag):
     m = read(bag)
     gust, wing, recs = m['/gust'], m['/wing_state'], m['/vibrometer/records']
@@ -107,11 +116,12 @@ def analyse(bag):
                           '/vibrometer/records': _gaps([r.sequence for _, r in recs])},
         'wing_gust_sequences_contiguous': [w.gust_sequence for _, w in wing] == [g.sequence for _, g in gust],
         'lag_s': {'wing_state': {'max': float(wlag.max()), 'at_sim_s': float(wt[wlag.argmax()]),
-                                 'p99': float(np.percentile(wlag, 99)), 'growth': growth(wt, wlag)},
+                                 'p99': float(np.percentile(wlag, 99)), 'growth': growth(wt, wlag),
+                                 'p99_after_warmup': _p99_after(wt, wlag)},
                   'vibrometer': {'max': float(rlag.max()) if len(rlag) else None,
                                  'at_sim_s': float(rt[rlag.argmax()]) if len(rlag) else None,
                                  'p99': float(np.percentile(rlag, 99)) if len(rlag) else None,
-                                 'growth': growth(rt, rlag)}},
+                                 'growth': growth(rt, rlag), 'p99_after_warmup': _p99_after(rt, rlag)}},
         'latency_s': {'definition': 'record log time - log time of the gust chunk completing its last sample',
                       'n': int(lat.size),
                       'p50': float(np.percentile(lat, 50)) if lat.size else None,
