@@ -46,3 +46,24 @@ def stop(proc, timeout=10.0):
         os.killpg(proc.pid, signal.SIGKILL)
         out, err = proc.communicate()
     return proc.returncode, out, err
+
+
+def interrupt(argv, after_s, env=None, timeout=60.0):
+    """Run a real `rig` command, send it SIGINT (Ctrl-C) after after_s, return (code, stdout, stderr).
+
+    The child gets SIGINT back at its default: a pytest-xdist worker ignores SIGINT and a child
+    inherits an ignored signal, so Python would install no KeyboardInterrupt handler and the
+    Ctrl-C would be lost (seen in make test: the command ran to its end). Killed if it outlives
+    the timeout."""
+    import time
+    p = subprocess.Popen([sys.executable, '-m', 'deltawing_bringup.cli', *argv], env=env, text=True,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(after_s)
+    p.send_signal(signal.SIGINT)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    finally:
+        p.kill()
+    return p.returncode, out, err
+

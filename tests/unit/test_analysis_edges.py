@@ -63,28 +63,12 @@ def test_edges_without_warnings(line, code, out, err, results):
         assert len(p.stderr.splitlines()) == 1 and err in p.stderr, p.stderr[-2000:]
 
 
-def _sigint_default():
-    """In the child: SIGINT back to its default. A pytest-xdist worker ignores SIGINT and a child
-    inherits an ignored signal, so Python would not install its KeyboardInterrupt handler and the
-    test's Ctrl-C would be lost (seen in make test: the command ran to its end)."""
-    import signal
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def test_ctrl_c_stops_a_long_run_at_once():
     """A long lco run (one compiled plant call used to hold Ctrl-C for the whole run, ~1 min here,
     then a KeyboardInterrupt traceback): SIGINT while it runs ends it within seconds, one line, 130."""
-    import signal
     import time
-    p = subprocess.Popen([sys.executable, '-m', 'deltawing_bringup.cli', 'lco', '--duration', '20000',
-                          '--window', '1'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         stdin=subprocess.DEVNULL, preexec_fn=_sigint_default)
-    time.sleep(6.0)
+    from rigtest.procs import interrupt
     t0 = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    try:
-        out, err = p.communicate(timeout=60)
-    finally:
-        p.kill()
-    assert p.returncode == 130 and err == 'rig lco: interrupted\n', (p.returncode, err[-2000:])
-    assert time.monotonic() - t0 < 10.0
+    code, out, err = interrupt(['lco', '--duration', '20000', '--window', '1'], 6.0)
+    assert code == 130 and err == 'rig lco: interrupted\n', (code, err[-2000:])
+    assert time.monotonic() - t0 < 16.0      # 6 s before the Ctrl-C, then within 10 s

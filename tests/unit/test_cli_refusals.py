@@ -345,29 +345,11 @@ def test_keyboard_interrupt_is_one_line_exit_130(monkeypatch, tmp_path):
     assert p.returncode == 130 and p.stderr == 'rig flutter: interrupted\n', p.stderr
 
 
-def _sigint_default():
-    """In the child: SIGINT back to its default. A pytest-xdist worker ignores SIGINT and a child
-    inherits an ignored signal, so Python would not install its KeyboardInterrupt handler and the
-    test's Ctrl-C would be lost (seen in make test: the command ran to its end)."""
-    import signal
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def test_ctrl_c_on_a_running_command_is_one_line_exit_130(ros_env):
     """SIGINT to a real `rig gust` process (a long record) while it runs: one line, exit 130."""
-    import signal
-    import time
-    p = subprocess.Popen([sys.executable, '-m', 'deltawing_bringup.cli', 'gust', '--mode', 'dryden',
-                          '--duration', '200000'], env=ros_env, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
-                         preexec_fn=_sigint_default)
-    time.sleep(4.0)
-    p.send_signal(signal.SIGINT)
-    try:
-        out, err = p.communicate(timeout=60)
-    finally:
-        p.kill()
-    assert p.returncode == 130 and err == 'rig gust: interrupted\n', (p.returncode, err[-2000:])
+    from rigtest.procs import interrupt
+    code, out, err = interrupt(['gust', '--mode', 'dryden', '--duration', '200000'], 4.0, ros_env)
+    assert code == 130 and err == 'rig gust: interrupted\n', (code, err[-2000:])
 
 
 # -- the new checks on their own -------------------------------------------------------------------
