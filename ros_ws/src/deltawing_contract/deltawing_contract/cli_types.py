@@ -154,13 +154,8 @@ speed_list = range_of('m/s', MIN_AIRSPEED_MPS, name='airspeeds', maximum=MAX_AIR
 
 
 def available_memory_bytes():
-    """Memory this machine can give a process now (psutil's 'available', else /proc/meminfo
-    MemAvailable, else free pages), or None if unknown."""
-    try:
-        import psutil
-        return int(psutil.virtual_memory().available)
-    except Exception:   # not installed (or no /proc): the kernel's own figure
-        pass
+    """Memory this machine can give a process now (the kernel's /proc/meminfo MemAvailable, else
+    free pages), or None if unknown."""
     try:
         with open('/proc/meminfo') as fh:
             for line in fh:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 from deltawing_contract import cli_types as T
+from deltawing_contract.limits import BOX_LENGTH_M
 from deltawing_contract.settings import Schema, SettingsError
 
 from ..aero.loads import LOAD_POINTS
@@ -240,7 +241,6 @@ def check_run_fits(option: str, seconds: float, U: float, bytes_per_step: int = 
     """Refuse (ValueError naming ``option``) a run of ``seconds`` at airspeed U whose time steps
     (dt = dx / U) would need more memory than this machine has available, or that has fewer
     than ``min_steps`` steps; before any plant is built."""
-    from deltawing_contract.limits import BOX_LENGTH_M
     dt = BOX_LENGTH_M / U
     steps = seconds / dt
     if round(steps) < min_steps:
@@ -252,7 +252,6 @@ def check_run_fits(option: str, seconds: float, U: float, bytes_per_step: int = 
 def check_gust(option: str, spec: dict, U: float) -> None:
     """Refuse (ValueError naming ``option``) a gust the gust_generator source would refuse at the
     plant's rate U / dx (above Nyquist, beyond the small-angle limit, ...) before anything runs."""
-    from deltawing_contract.limits import BOX_LENGTH_M
     from gust_generator.sources.factory import build_source
     try:
         build_source(dict(spec), U / BOX_LENGTH_M)
