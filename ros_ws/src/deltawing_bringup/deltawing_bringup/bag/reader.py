@@ -316,8 +316,7 @@ def scan_file(path, keep_messages=True) -> FileScan:
     name = result.name
     with open(path, 'rb') as f:
         data = f.read()
-    if data[:8] != MAGIC:
-        raise NotABag(f'{path}: not an MCAP file (bad magic bytes {data[:8]!r})')
+    _check_magic(path, data[:len(MAGIC)])
     n = len(data)
     footer, summary, summary_start, summary_problem = _read_summary(data)
     result.footer = footer is not None
@@ -583,6 +582,26 @@ def mcap_files(bag_path):
     files = listed + others
     if not files:
         raise NotABag(f'{bag_path}: no .mcap files in the bag directory')
+    return files
+
+
+def _check_magic(path, head: bytes) -> None:
+    if head != MAGIC:
+        raise NotABag(f'{path} is not an MCAP file (bad magic bytes {head!r})')
+
+
+def check_is_bag(bag_path) -> list:
+    """The bag's .mcap files after reading only their magic bytes: NotABag for a missing path, a
+    directory without .mcap files or a file that is no MCAP (what a launch checks before any node
+    starts; the whole walk, ``scan``, finds damage)."""
+    files = mcap_files(bag_path)
+    for name in files:
+        try:
+            with open(name, 'rb') as f:
+                head = f.read(len(MAGIC))
+        except OSError as exc:
+            raise NotABag(f'{name}: cannot read: {exc.strerror or exc}') from None
+        _check_magic(name, head)
     return files
 
 

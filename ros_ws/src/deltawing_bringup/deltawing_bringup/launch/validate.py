@@ -98,24 +98,16 @@ def _vibrometer(spec, p):
 
 
 def _bag(spec, p):
-    """A bag parameter names a bag: a directory of .mcap files or one .mcap file, each starting with
-    the MCAP magic bytes (the node's own reader, bag/reader.py, would refuse it only once started)."""
-    from ..bag.reader import MAGIC, BagError, mcap_files
+    """A bag parameter names a bag: .mcap files with the MCAP magic bytes (the node's own reader
+    would refuse it only once started)."""
+    from ..bag.reader import BagError, check_is_bag
     bag = p['bag']
     if not os.path.exists(bag):
         raise _fail(spec, 'bag', f'no such bag {bag}')
     try:
-        files = mcap_files(bag)
+        check_is_bag(bag)
     except BagError as exc:
         raise _fail(spec, 'bag', f'not a bag: {exc}') from None
-    for name in files:
-        try:
-            with open(name, 'rb') as f:
-                head = f.read(len(MAGIC))
-        except OSError as exc:
-            raise _fail(spec, 'bag', f'{name}: cannot read: {exc.strerror or exc}') from None
-        if head != MAGIC:
-            raise _fail(spec, 'bag', f'not a bag: {name} is not an MCAP file (bad magic bytes {head!r})')
 
 
 def _replay(spec, p):
