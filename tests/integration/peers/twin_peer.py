@@ -1,7 +1,7 @@
 """A DDS peer of the twin_residuals test. `pub`: once the node and the watcher are matched,
 publishes rigtest.twin_records.pairs() (measured on /vibrometer/records, predicted on
 /model/vibrometer/records). `watch OUT MAX_S`: records every TwinResidual and every /twin/status
-change until the node reports IDLE after a residual (or MAX_S), then writes OUT (JSON)."""
+change until the node reports IDLE with no records left to pair (or MAX_S), then writes OUT (JSON)."""
 import json
 import sys
 import time
@@ -59,7 +59,10 @@ def watch(node, out, limit_s):
     end = time.monotonic() + limit_s
     while time.monotonic() < end:
         rclpy.spin_once(node, timeout_sec=0.05)
-        if got['residuals'] and got['statuses'] and got['statuses'][-1]['state'] == RigStatus.STATE_IDLE:
+        last = got['statuses'][-1] if got['statuses'] else None
+        # the end of the run: IDLE after records ('no records for ...'), not the IDLE before them
+        # ('waiting for records'), which may still be the last status seen when the first residual comes
+        if got['residuals'] and last and last['state'] == RigStatus.STATE_IDLE and last['reason'].startswith('no records'):
             break
     with open(out, 'w') as f:
         json.dump(got, f)
