@@ -194,3 +194,24 @@ def test_pause_resume_and_sigterm(tmp_path, ros_env):
     assert len(gaps) == 1
     # about 2 s at 50 Hz missing (lower bound loose: a loaded publisher may fall below 50 Hz)
     assert 0.5 * 2.0 * 50 < gaps[0][1] - gaps[0][0] < 1.2 * window_s * 50
+
+
+def test_a_stream_published_before_the_recorder_matched_is_reported_lost(tmp_path, ros_env):
+    """A real publisher process sends 5 /wing_state chunks before any reader, then 5 once the recorder
+    matched. Reference: the RTPS writer numbering (1, 2, ...): the recorder with --require-complete
+    finalises the bag, names the 5 it never got and exits 3 (bag/audit.py); the bag holds the last 5."""
+    peer = os.path.join(os.path.dirname(__file__), 'peers', 'early_stream.py')
+    pub = subprocess.Popen([sys.executable, peer, '5', '30'], env=ros_env, stdout=subprocess.PIPE, text=True)
+    assert pub.stdout.readline().strip() == 'published before any reader'
+    bag = str(tmp_path / 'bag')
+    rec = rig(['record', '--all', '--require-complete', '-o', bag], ros_env)
+    assert pub.wait(timeout=60) == 0
+    time.sleep(0.5)
+    code, out, err = stop(rec, timeout=30)
+    assert code == 3, out + err
+    assert ('rig record: LOST: /wing_state: the first 5 messages were published before the recorder matched and are '
+            'not in the bag') in err
+    with AnyReader([Path(bag)]) as r:
+        conns = [c for c in r.connections if c.topic == '/wing_state']
+        seqs = [r.deserialize(raw, c.msgtype).sequence for c, _, raw in r.messages(connections=conns)]
+    assert seqs == [5, 6, 7, 8, 9]

@@ -12,6 +12,7 @@ Pause/resume: services ~/pause, ~/resume (std_srvs/Trigger). SIGINT/SIGTERM fina
 import re
 import signal
 import struct
+import sys
 import time
 
 import rclpy
@@ -26,10 +27,13 @@ from deltawing_contract.stamps import NS_PER_S
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.lifetime import die_with_parent
 
+from .bag.audit import INCOMPLETE, StreamAudit
 from .bag.writer import CHUNK_SIZE, BagWriter
 
 DEFAULT_EXCLUDES = topics.ROS_SYSTEM_TOPICS
 CLOCK_TOPIC = topics.CLOCK.name
+#: The contract's streams (keep-all readers: nothing may be dropped): audited for lost messages.
+STREAMS = frozenset(t.name for t in topics.DATA_TOPICS if t.keep_all_readers)
 
 
 def clock_ns(cdr: bytes) -> int:
@@ -70,6 +74,7 @@ class Recorder(Node):
         self.paused = False
         self.received = 0
         self._subs = {}
+        self.audit = StreamAudit(STREAMS)
         self.create_timer(discovery_period_s, self.discover)
         self.create_service(Trigger, '~/pause', self._pause)
         self.create_service(Trigger, '~/resume', self._resume)
@@ -78,6 +83,8 @@ class Recorder(Node):
     def discover(self):
         for name, types in self.get_topic_names_and_types():
             wanted = self.wanted(name) or (self.use_sim_time and name == CLOCK_TOPIC)   # the time base
+            if name in self._subs and name in STREAMS:
+                self.audit.publishers(name, self.count_publishers(name))
             if name in self._subs or not wanted:
                 continue
             infos = self.get_publishers_info_by_topic(name)
@@ -96,9 +103,11 @@ class Recorder(Node):
             self._subs[name] = self.create_subscription(
                 cls, name, lambda data, info, t=name: self._on_message(t, data, info),
                 qos.matching(offered), raw=True)
+            self.audit.publishers(name, len(infos))
             self.get_logger().info(f'recording {name} [{msgtype}]')
 
     def _on_message(self, topic, data, info):
+        self.audit.message(topic, info.get('publication_sequence_number') or 0)   # a pause is not a loss
         if self.paused:
             return
         self.received += 1
@@ -120,7 +129,8 @@ class Recorder(Node):
 
 
 def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None, args=None, use_sim_time=False):
-    """Run a recorder until SIGINT/SIGTERM or duration_s, then finalise the bag. Returns count."""
+    """Run a recorder until SIGINT/SIGTERM or duration_s, then finalise the bag.
+    Returns (messages recorded, the StreamAudit of the streams)."""
     stop = {'flag': False}
 
     def _stop(signum, frame):
@@ -142,10 +152,10 @@ def record(bag_dir, wanted: TopicFilter, *, duration_s=None, writer_kwargs=None,
             executor.spin_once(timeout_sec=0.01)
     finally:
         writer.close()
-        count = node.received
+        count, audit = node.received, node.audit
         node.destroy_node()
         rclpy.try_shutdown()
-    return count
+    return count, audit
 
 
 def _project_version():
@@ -183,6 +193,10 @@ def add_arguments(parser):
                              'the receive time is kept as publish time (a batch run then plays at tunnel pace)')
     parser.add_argument('--meta', nargs='*', default=[], metavar='KEY=VALUE', type=_key_value,
                         help='custom metadata (scenario, parameters, seeds), each KEY=VALUE; project version is added')
+    parser.add_argument('--require-complete', action='store_true',
+                        help=f'exit {INCOMPLETE} (the bag still finalised) when a stream lost messages: published before '
+                             'the recorder matched, or gaps in its publication sequence (default: only report them; '
+                             'a recording started on a running graph misses its start by design)')
 
 
 def run(args) -> int:
@@ -190,7 +204,7 @@ def run(args) -> int:
         wanted = TopicFilter(args.topics, args.all, args.regex, args.exclude)
         custom = dict(kv.split('=', 1) for kv in args.meta)
     except (ValueError, re.error) as exc:
-        print(f'rig record: {exc}', file=__import__('sys').stderr)
+        print(f'rig record: {exc}', file=sys.stderr)
         return 2
     custom.setdefault('project_version', _project_version())
     custom.setdefault('recorded_by', 'rig record')
@@ -199,9 +213,15 @@ def run(args) -> int:
                   split_size_bytes=args.max_bag_size, split_duration_s=args.max_bag_duration,
                   custom_data=custom)
     try:
-        n = record(args.output, wanted, duration_s=args.duration, writer_kwargs=kwargs, use_sim_time=args.use_sim_time)
+        n, audit = record(args.output, wanted, duration_s=args.duration, writer_kwargs=kwargs,
+                          use_sim_time=args.use_sim_time)
     except FileExistsError as exc:
-        print(f'rig record: {exc}', file=__import__('sys').stderr)
+        print(f'rig record: {exc}', file=sys.stderr)
         return 2
     print(f'recorded {n} messages to {args.output}')
-    return 0
+    for line in audit.unjudged():
+        print(f'rig record: {line}')
+    losses = audit.losses()
+    for line in losses:
+        print(f'rig record: LOST: {line}', file=sys.stderr, flush=True)
+    return INCOMPLETE if losses and args.require_complete else 0
