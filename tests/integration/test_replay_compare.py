@@ -56,7 +56,9 @@ def source_bag(tmp_path_factory, ros_domain_id):
     from deltawing_bringup.ros_env import private_env
     d = tmp_path_factory.mktemp('source')
     (d / 'scenario.yaml').write_text(SOURCE)
-    _launch([str(d / 'scenario.yaml'), '--record', str(d / 'bag')], private_env(ros_domain_id))
+    log = _launch([str(d / 'scenario.yaml'), '--record', str(d / 'bag')], private_env(ros_domain_id))
+    # every test here reads its vibrometer records: a run without any is a failed fixture, with its log
+    assert _records(str(d / 'bag')), log
     return str(d / 'bag')
 
 

@@ -172,6 +172,8 @@ NODES = {
         Param('namespace', 'str', '', "read wing state and mode shapes, publish records under this namespace ('/model')"),
         Param('follow_records', 'bool', False, 'model vibrometer: sample at the points and times of the measured '
                                                '/vibrometer/records instead of its own scan'),
+        _count('records_after_subscribers', 0, 'records gate: hold the records until this many readers listen '
+                                               'on /vibrometer/records (the launcher counts recorder, dashboard, twin)', 64),
     ),
     'replay': (
         Param('bag', 'str', '', 'bag directory or .mcap file to replay'),

@@ -32,6 +32,7 @@ from delta_wing_msgs.msg import ModeShapes, ScanPointResult, VibrometerRecord, W
 from delta_wing_msgs.srv import SetScan
 from delta_wing_msgs.msg import IngestStatus, RigStatus
 from deltawing_contract import qos, topics
+from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
@@ -93,6 +94,10 @@ class VibrometerNode(Node):
         self.create_subscription(ModeShapes, t.MODE_SHAPES.name, self.on_modes, qos.subscription(t.MODE_SHAPES))
         self.create_subscription(WingStateChunk, t.WING_STATE.name, self.on_state, qos.subscription(t.WING_STATE))
         self.create_service(SetScan, t.SET_SCAN[1], self.on_set_scan)
+        # records wait until their readers (recorder, dashboard, twin) are matched: none is lost
+        self.records_gate = StartGate(p['records_after_subscribers'])
+        self.held = []
+        self.create_timer(0.1, lambda: self.held and self._release_held())
         self.status = StatusReporter(self, self._progress, reason='waiting for mode shapes')
         self.status.publish()
 
@@ -123,11 +128,25 @@ class VibrometerNode(Node):
         except ValueError as exc:
             self.status.set(State.FAULT, f'wing state chunk {msg.sequence} refused: {exc}')
             return
-        self.status.set(State.RUNNING, f'{len(self.schedule.points)} scan points')
-        for rec in done:
+        self.held.extend(done)
+        self._release_held()
+
+    def _release_held(self):
+        """Publish the records held, once the records gate is open; the status says why they wait."""
+        if self.instrument is None:
+            return
+        n = self.pub_rec.get_subscription_count()
+        if self.held and not self.records_gate.is_open(n):
+            self.status.set(State.RUNNING, f'{len(self.held)} records held: '
+                                           f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name)}')
+            return
+        for rec in self.held:
             self.publish_record(rec)
+        self.held = []
         if self.instrument.finished:
             self.status.set(State.IDLE, 'scan complete')
+        else:
+            self.status.set(State.RUNNING, f'{len(self.schedule.points)} scan points')
 
     def publish_record(self, rec):
         m = record_message(rec, self.sequence)
@@ -203,8 +222,12 @@ class VibrometerNode(Node):
         return response
 
     def _progress(self):
-        t = self.instrument.next_sample_index / self.settings.sample_rate_hz if self.instrument is not None else 0.0
-        return t, self.sequence - 1
+        """The time up to which every record is out (the start of the first one held, if any)."""
+        if self.instrument is None:
+            return 0.0, self.sequence - 1
+        if self.held:
+            return self.held[0].t_first_s, self.sequence - 1
+        return self.instrument.next_sample_index / self.settings.sample_rate_hz, self.sequence - 1
 
 
 MAX_BACKLOG = 4000   # messages held before the first measured record (~200 s of 0.05 s wing-state chunks)

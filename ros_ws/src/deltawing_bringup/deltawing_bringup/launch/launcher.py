@@ -33,6 +33,7 @@ import yaml
 
 from deltawing_contract.lifetime import ENV as LAUNCHER_PID_ENV
 
+from ..bag.audit import INCOMPLETE
 from ..ros_env import pick_domain_id, private_env, requested_domain_id
 from .scenario import Scenario, ScenarioError
 
@@ -153,7 +154,7 @@ class Launcher:
         self.recorder_log = os.path.join(self.workdir, 'recorder.log')
         log = open(self.recorder_log, 'w')
         self.recorder = subprocess.Popen(
-            [sys.executable, '-m', 'deltawing_bringup.cli', 'record', '--all', '-o', self.record,
+            [sys.executable, '-m', 'deltawing_bringup.cli', 'record', '--all', '--require-complete', '-o', self.record,
              *(['--use-sim-time'] if self.sim_time_log else []), '--meta', *meta], env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         first = os.path.join(self.record, f'{os.path.basename(os.path.normpath(self.record))}_0.mcap')
         end = time.monotonic() + 30
@@ -194,6 +195,12 @@ class Launcher:
             elif spec.module == 'delta_wing_sim.node':
                 # step only when the vibrometer and the recorder listen on /wing_state
                 gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge}
+            elif spec.module == 'vibrometer.node' and not spec.parameters.get('follow_records'):
+                # the records wait for their readers: recorder, dashboard, twin nodes, model vibrometers
+                followers = sum(1 for n in self.scenario.nodes
+                                if n.module == 'vibrometer.node' and n.parameters.get('follow_records'))
+                twin = int('twin_residuals' in names) + int('flutter_monitor' in names)
+                gate = {'records_after_subscribers': int(bool(self.record)) + bridge + twin + followers}
             self.nodes.append(NodeProcess(spec, self.env, self.workdir, self.live, gate))
             say(f'started {spec.name} (pid {self.nodes[-1].proc.pid})')
             if spec.name == 'rerun_bridge' and spec.parameters.get('serve'):
@@ -262,7 +269,12 @@ class Launcher:
             except subprocess.TimeoutExpired:
                 os.killpg(self.recorder.pid, signal.SIGKILL)
                 code = self.recorder.wait()
-            if code not in CLEAN_EXITS:
+            if code == INCOMPLETE:   # finalised, but a stream lost messages: the run made less than its bag says
+                self.failed.append('recording incomplete')
+                with open(self.recorder_log) as f:
+                    lost = [ln.strip().removeprefix('rig record: LOST: ') for ln in f if 'LOST: ' in ln]
+                say(f'FAILED: bag finalised but incomplete: {self.record}: ' + '; '.join(lost))
+            elif code not in CLEAN_EXITS:
                 if 'recorder' not in self.failed:
                     self.failed.append('recorder')
                     say(f'FAILED: recorder exited with code {code}')

@@ -27,7 +27,8 @@ GRAPH_CHECK_S = 1.0     # how often the graph is checked for a second run on the
 SERVICE_WAIT_S = 10.0   # how long a due action waits for its node's service to appear
 CATCH_UP_TOL_S = 0.1    # a consumer within this of the sources' end time has caught up
 CONSUMER_LAG_S = 0.05   # the vibrometer's time trails its input by its interpolation stencil
-STALL_S = 10.0          # a consumer whose time has not moved for this long is not waited for
+STALL_S = 10.0          # a consumer whose time has not moved for this long (or not started this long
+                        # after the stream ended) fails the run
 
 
 def lagging_consumers(status, sources, watched, moved_at, now):
@@ -38,6 +39,30 @@ def lagging_consumers(status, sources, watched, moved_at, now):
             and status[n].state in ACTIVE
             and status[n].sim_time_s < t_end - CATCH_UP_TOL_S
             and now - moved_at.get(n, now) < STALL_S]
+
+
+def unfinished_consumers(status, sources, watched, ever_active, moved_at, ended_at, now):
+    """(waiting, failed) once the sources have ended: consumers still to wait for (lagging, or not
+    started yet for less than STALL_S since the end), and why each consumer that will not finish
+    fails the run: one that never left its waiting state (no mode shapes, no status at all) or
+    stalled behind the end. Such a run made less than it was asked for: it is not complete."""
+    t_end = max(status[n].sim_time_s for n in sources)
+    waiting = lagging_consumers(status, sources, watched, moved_at, now)
+    failed = []
+    for n in watched:
+        if n in sources or n in waiting:
+            continue
+        st = status.get(n)
+        if st is None or n not in ever_active:
+            if now - ended_at < STALL_S:
+                waiting.append(n)
+            else:
+                said = f"its status: '{st.reason}'" if st is not None else 'no status from it'
+                failed.append(f'{n} never started ({said}) by {STALL_S:g} s after the stream ended')
+        elif st.state in ACTIVE and st.sim_time_s < t_end - CATCH_UP_TOL_S:
+            failed.append(f'{n} stalled at t = {st.sim_time_s:.3f} s of {t_end:.3f} s for {STALL_S:g} s '
+                          f"(its status: '{st.reason}')")
+    return waiting, failed
 
 
 def _say(msg):
@@ -55,6 +80,7 @@ class Supervisor:
         self.stop_requested = False
         self.moved_at = {}          # node -> wall time its sim_time_s last changed
         self.said_waiting = False
+        self.ended_at = None        # wall time the sources were first seen ended
         self.calls = []
         status_qos = qos.subscription(topics.status_topic('rig_launcher'), depth=5)
         self.watched = [n.name for n in scenario.nodes if n.name in STATUS_TOPICS]
@@ -181,17 +207,20 @@ class Supervisor:
             return f'{diverged[0]} diverged: {self.status[diverged[0]].reason}'
         if stop_when == 'end_of_stream' and self.sources and all(
                 n in self.ever_active and self.status[n].state not in ACTIVE for n in self.sources):
-            lagging = self._lagging_consumers()
-            if lagging:   # a batch run ends long before a loaded consumer has processed it all
+            now = time.monotonic()
+            self.ended_at = self.ended_at or now
+            waiting, failed = unfinished_consumers(self.status, self.sources, self.watched, self.ever_active,
+                                                   self.moved_at, self.ended_at, now)
+            if failed:
+                self.failed = True
+                return '; '.join(failed)
+            if waiting:   # a batch run ends long before a loaded consumer has processed it all
                 if not self.said_waiting:
                     self.said_waiting = True
-                    _say(f'stream ended; waiting for {", ".join(lagging)} to process it')
+                    _say(f'stream ended; waiting for {", ".join(waiting)} to process it')
                 return None
             return 'every node finished its stream'
         return None
-
-    def _lagging_consumers(self):
-        return lagging_consumers(self.status, self.sources, self.watched, self.moved_at, time.monotonic())
 
     def close(self):
         self.node.destroy_node()
