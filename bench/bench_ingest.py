@@ -6,7 +6,9 @@ ingest node of a 16-channel map (gust probe, LDV, 14 other channels) run by `rig
 recorder. Printed JSON: datagrams sent / received / lost, datagram-to-publish latency p50/p99/max
 (recorder log time of a GustChunk minus the send time of the datagram completing it), the ingest
 process's CPU share of one core, and the machine. Run:
-    source tools/env.sh && python bench/bench_ingest.py [SECONDS]
+    source tools/env.sh && [BENCH_CHUNK_S=0.05] python bench/bench_ingest.py [SECONDS]
+SECONDS: how long the sender streams [s] (default 600); BENCH_CHUNK_S: the map's records.chunk_s [s]
+(default 0.05).
 """
 import json
 import os
@@ -24,6 +26,10 @@ sys.path.insert(0, HERE)
 from machine import machine_info  # noqa: E402
 
 FS, CHANNELS, BLOCK, PORT = 51200.0, 16, 128, 56900
+#: records.chunk_s of the map [s] (env BENCH_CHUNK_S, default 0.05): one chunk of every stream (gust
+#: probe x2 arrays + 14 channels) is 8 * 2560 * 16 = 320 KiB, inside Fast DDS's 512 KiB shared-memory
+#: segment (deltawing_contract.limits.SHM_SEGMENT_BYTES); at 0.1 s (640 KiB) a tail in 100 ms steps
+CHUNK_S = float(os.environ.get('BENCH_CHUNK_S', '0.05'))
 
 
 def channel_map(path):
@@ -33,7 +39,7 @@ def channel_map(path):
     for k in range(2, CHANNELS):
         channels[f'ai{k}'] = {'role': 'other', 'index': k, 'unit': 'V', 'scale': 1.0}
     with open(path, 'w') as f:
-        yaml.safe_dump({'name': 'bench-16ch', 'airspeed_mps': 20.0, 'channels': channels,
+        yaml.safe_dump({'name': 'bench-16ch', 'airspeed_mps': 20.0, 'channels': channels, 'records': {'chunk_s': CHUNK_S},
                         'daq': {'sample_rate_hz': FS, 'n_channels': CHANNELS, 'source': 'udp', 'port': PORT,
                                 'block_samples': BLOCK}}, f)
 
@@ -115,7 +121,7 @@ def main():
         'latency_s': {'definition': 'recorder log time of a GustChunk - send time of the datagram completing it',
                       'n': int(lat.size), 'p50': float(np.percentile(lat, 50)), 'p99': float(np.percentile(lat, 99)),
                       'max': float(lat.max())},
-        'ingest_cpu_share_of_one_core': round((c1 - c0) / (w1 - w0), 3),
+        'ingest_cpu_share_of_one_core': round((c1 - c0) / (w1 - w0), 3), 'chunk_s': CHUNK_S,
         'launch_exit': p.returncode, 'bag': bag}, indent=2))
     return 0
 

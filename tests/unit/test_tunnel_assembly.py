@@ -146,3 +146,24 @@ def test_a_csv_row_without_time_is_dropped_and_named(tmp_path):
 
 def test_flush_before_any_block_holds_nothing():
     assert Ingest(channel_map.load('channel_map_emulated.yaml')).flush() == []
+
+
+def test_burst_bytes_is_the_payload_of_one_chunk_of_every_channel(tmp_path):
+    """Reference: the chunks a feed of one chunk's samples really returns (16 channels at 51.2 kHz,
+    chunk_s 0.1 and 0.05, the benchmark's map): their float64 arrays, the gust's counted twice
+    (GustChunk also carries instantaneous_frequency_hz); over the 512 KiB SHM segment at 0.1 s, not at 0.05 s."""
+    import yaml
+    from deltawing_contract.limits import SHM_SEGMENT_BYTES
+    for chunk_s, over in ((0.1, True), (0.05, False)):
+        channels = {'probe': {'role': 'gust_angle', 'index': 0, 'unit': 'deg', 'scale': 1.0}}
+        channels.update({f'ai{k}': {'role': 'other', 'index': k, 'unit': 'V', 'scale': 1.0} for k in range(1, 16)})
+        path = tmp_path / f'map_{chunk_s}.yaml'
+        path.write_text(yaml.safe_dump({'name': 'burst', 'airspeed_mps': 20.0, 'channels': channels,
+                                        'records': {'chunk_s': chunk_s},
+                                        'daq': {'sample_rate_hz': 51200.0, 'n_channels': 16, 'source': 'udp'}}))
+        core = Ingest(channel_map.load(str(path)))
+        n = int(round(chunk_s * 51200))
+        chunks, _ = core.feed(0, np.zeros((n, 16)))
+        payload = 8 * sum(c.values.size * (2 if c.kind == 'gust' else 1) for c in chunks)
+        assert len(chunks) == 16 and core.burst_bytes == payload == 8 * n * 17
+        assert (core.burst_bytes > SHM_SEGMENT_BYTES) == over   # 696 KiB over, 348 KiB within

@@ -23,7 +23,7 @@ import time
 import numpy as np
 from delta_wing_msgs.msg import ChannelChunk, GustChunk, IngestStatus, VibrometerRecord
 from deltawing_contract import qos, topics
-from deltawing_contract.limits import ACK_TIMEOUT_S
+from deltawing_contract.limits import ACK_TIMEOUT_S, SHM_SEGMENT_BYTES
 from deltawing_contract.gate import StartGate
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters, run_node
@@ -105,6 +105,12 @@ class IngestNode(Node):
         self.source = daq['source']
         self.idle_end_s, self.wait_timeout_s = p['idle_end_s'], p['wait_timeout_s']
         self.core = Ingest(cmap)
+        if self.core.burst_bytes > SHM_SEGMENT_BYTES:   # deltawing_contract.limits: measured in bench_ingest
+            fit = SHM_SEGMENT_BYTES / (self.core.burst_bytes / cmap.records['chunk_s'])
+            self.get_logger().warning(
+                f'{cmap.path}: records.chunk_s = {cmap.records["chunk_s"]:g} s makes {self.core.burst_bytes / 1024:.0f} KiB '
+                f'of chunks at once, more than the {SHM_SEGMENT_BYTES // 1024} KiB shared-memory segment: chunks '
+                f'that do not fit arrive 100 ms late; records.chunk_s below {fit:.3g} s keeps them in')
         self.assembler = Assembler(daq['n_channels'], daq['sample_rate_hz'], daq['reorder_window_s'],
                                    daq['rate_tolerance'])
         self.udp = self.csv = self.streams = None

@@ -25,6 +25,14 @@ MAX_DWELL_SAMPLES = 2 ** 20
 #: End of a stream: how long a source waits for its readers' acknowledgements before it says so.
 ACK_TIMEOUT_S = 30.0
 
+#: Fast DDS 2.14's shared-memory segment per participant (SharedMemTransport shm_default_segment_size,
+#: 512 KiB; seen here as a 549408-byte /dev/shm file). rmw_fastrtps sets the transports itself under
+#: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, so an XML profile cannot enlarge it (checked here). A burst
+#: of messages larger than this cannot be in the segment at once: the samples that do not fit are
+#: resent at the writer's next heartbeat, 100 ms later (bench/bench_ingest.py: 696 KiB bursts, a tail in
+#: 100 ms steps; 348 KiB bursts, none).
+SHM_SEGMENT_BYTES = 512 * 1024
+
 
 def airspeed_error(U) -> str:
     """'' if U [m/s] is an airspeed the rig runs at, else why not (one line)."""

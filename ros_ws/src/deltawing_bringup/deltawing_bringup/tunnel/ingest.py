@@ -48,6 +48,12 @@ class Ingest:
         self.next_index = None
         self.u_now = None
 
+    @property
+    def burst_bytes(self) -> int:
+        """Bytes of float64 payload published at once when a chunk of every channel completes: the
+        gust probe (angle and instantaneous frequency, two arrays) and each other channel."""
+        return 8 * self.chunk_n * ((2 if self.gust else 0) + len(self.others))
+
     def _si(self, channel, volts_block):
         return channel.to_si(volts_block[:, channel.index], self.cmap.air_density_kg_m3)
 
