@@ -141,3 +141,12 @@ def test_node_files_hold_no_qos_stamp_status_or_topic_literals():
                 elif isinstance(v, str) and v.startswith('/') and len(v) > 1:
                     found.append(f'{where}: topic literal {v!r}')
     assert not found, '\n'.join(found)
+
+
+def test_null_is_refused_by_the_table_itself_unless_the_default_is_from_the_config_file():
+    """Reference: the table's rule (a None default means 'from the config file'): the plant's
+    airspeed (default 20 m/s) null is refused by parameters.check, not only by the launcher; the
+    vibrometer's scan_mode (default None) null is its config file's value."""
+    with pytest.raises(ParameterError, match='must not be null'):
+        check('delta_wing_sim', {'airspeed_mps': None})
+    assert check('vibrometer', {'scan_mode': None})['scan_mode'] is None

@@ -38,8 +38,11 @@ class Param:
     max_items: int | None = None
 
     def convert(self, node: str, value):
-        """The value as this parameter's type, checked; ParameterError otherwise."""
+        """The value as this parameter's type, checked; ParameterError otherwise. None only for a
+        parameter whose default is None (meaning 'from its config file')."""
         if value is None:
+            if self.default is not None:
+                raise ParameterError(node, self.name, f'must not be null: give a value ({self.describe()})')
             return None
         kind = self.type
         if kind.endswith('[]'):

@@ -230,8 +230,6 @@ def _table_value(spec, key, value):
         if key in parameters.ROS_BUILTIN:
             return ''
         return f'unknown parameter {key!r} of {spec.name} (known: {", ".join(sorted(table))})'
-    if value is None and table[key].default is not None:
-        return f'must not be null: give a value ({table[key].describe()})'
     try:
         table[key].convert(spec.name, value)
     except ParameterError as exc:
