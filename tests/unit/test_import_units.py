@@ -218,6 +218,9 @@ def test_long_multi_point_file_with_time_restarting_per_point(tmp_path, capsys):
     assert code == 0, err
     recs = _check(str(tmp_path / 'bag'), refs, starts)
     assert [r.scan_point_id for r in recs] == ['P001', 'P002', 'P003'] and [r.scan_point_index for r in recs] == [0, 1, 2]
+    # no x/y and no mapping point: each point placed at the default, and said so (was silent)
+    for pid in ('P001', 'P002', 'P003'):
+        assert f'point {pid}: no x/y column and no mapping point: placed at x = 0.36195 m, y = 0.3429 m' in out + err
 
 
 def test_wide_file_a_column_per_point_with_a_units_line(tmp_path, capsys):
@@ -234,6 +237,7 @@ def test_wide_file_a_column_per_point_with_a_units_line(tmp_path, capsys):
     recs = _check(str(tmp_path / 'bag'), refs, [0, 0, 0])
     assert [(r.scan_point_id, r.x_m, r.y_m) for r in recs] == [('P001', 0.36195, 0.3429), ('P002', 0.2, 0.1),
                                                                ('P003', 0.3, 0.25)]
+    assert 'placed at' not in out + err
 
 
 def test_reference_channel_in_volts_with_its_calibration(tmp_path, capsys):

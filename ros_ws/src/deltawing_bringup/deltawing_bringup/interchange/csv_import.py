@@ -390,7 +390,7 @@ def _records(path, m, have, rows, lines, t, half, chans, ref, wide, cols, decl, 
     if 'x' in have or 'y' in have:
         i = have['x'] if 'x' in have else have['y']
         L = factor('length', i, f'column {cols.header[i]!r}')
-    point_ids, out = {}, []
+    point_ids, out, placed = {}, [], set()
     for r, (c, g) in enumerate(plan):
         g = np.asarray(g)
         name, v = chans[c]
@@ -405,6 +405,12 @@ def _records(path, m, have, rows, lines, t, half, chans, ref, wide, cols, decl, 
              else float(xy[0]) if xy is not None else float(m['point']['x_m']))
         y = (_float(cell(first, 'y'), path, lines[first], cols.header[have['y']]) * L if 'y' in have
              else float(xy[1]) if xy is not None else float(m['point']['y_m']))
+        if ('x' not in have or 'y' not in have) and xy is None and ('point', 'x_m') not in m.get('given', {}) \
+                and pid not in placed:   # said once per point: where its records go, and how to say otherwise
+            placed.add(pid)
+            notes.append(f'point {pid}: no x/y column and no mapping point: placed at x = {x:.5g} m, y = {y:.5g} m '
+                         f'(the default measurement point near the tip, physics brief s.2; give the mapping '
+                         f'point: or points:)')
         seq = seqs[r] if seqs else r
         k = _grid(path, f'record {seq}', tt[g], fs, half[g] if t is not None else 0.0)
         vel, refv = np.full(k[-1] + 1, np.nan), np.full(k[-1] + 1, np.nan)
