@@ -303,6 +303,15 @@ def test_report_exits_0_on_gust_only_and_records_only_bags(tmp_path, capsys):
     s = json.loads((tmp_path / 'o3' / 'summary.json').read_text())
     assert s['vibration_shape_kind']['operating'] is True
     assert s['vibration_shape_kind']['frequency_hz'] == pytest.approx(10.24, abs=FS_VIB / 600)
+    # a 5.00 Hz gust lies between the records' 0.427 Hz lines: named at its own frequency (reference:
+    # the tone's), not at the nearest line (5.12 Hz)
+    harm5 = [record(i, pid, x, y, 600 * i, gain * np.sin(2 * np.pi * 5.0 * t + 0.3), 0.01 * np.sin(2 * np.pi * 5.0 * t))
+             for i, (pid, x, y, gain) in enumerate(pts)]
+    write_bag(tmp_path / 'harm5', records=harm5)
+    assert _report(tmp_path / 'harm5', tmp_path / 'o4') == 0
+    s = json.loads((tmp_path / 'o4' / 'summary.json').read_text())
+    assert s['vibration_shape_kind']['frequency_hz'] == pytest.approx(5.0, abs=0.01)
+    assert '(5.00 Hz)' in s['vibration_shape_kind']['note']
 
 
 def test_dashboard_spectra_on_log_axes_with_labelled_frequency_ticks():

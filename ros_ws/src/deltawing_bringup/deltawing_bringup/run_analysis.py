@@ -194,11 +194,13 @@ SWEEP_SPAN_HZ = 2.0   # a gust whose frequency spans more than this over the run
 
 
 def _record_frequency(r):
-    """Dominant frequency of a record's reference channel [Hz] (None without a reference)."""
+    """Dominant frequency of a record's reference channel [Hz] (None without a reference): the peak
+    of its Hann spectrum zero-padded 64 times, so a tone between the record's 0.43 Hz lines is found
+    within a few mHz (5.00 Hz, not the 5.12 Hz line)."""
     x = np.asarray(r.reference_angle_rad, float)
     if x.size < 16 or not np.isfinite(x).all():
         return None
-    f, p = signal.periodogram(x, float(r.sample_rate_hz), window='hann', detrend='constant')
+    f, p = signal.periodogram(x, float(r.sample_rate_hz), window='hann', detrend='constant', nfft=64 * x.size)
     return _peak(f, p)
 
 
