@@ -437,3 +437,16 @@ def test_semicolon_file_with_decimal_commas(tmp_path, capsys):
     (tmp_path / 'mix.csv').write_text('\n'.join(rows) + '\n')
     code, _, err = _import(['--csv', str(tmp_path / 'mix.csv'), '-o', str(tmp_path / 'b2')], capsys)
     assert code == 2 and 'mix.csv:6' in err and 'decimal point' in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_one_column_with_decimal_commas(tmp_path, capsys):
+    """One velocity column in mm/s with decimal commas under 'velocity [mm/s]' and a declared 256 Hz.
+    Reference: the sine printed to 10 decimals (was refused as 'no header ... (2 columns)': each
+    '0,1234' split at its comma)."""
+    v = _refs()[0]
+    rows = ['velocity [mm/s]'] + [f'{x * 1e3:.10f}'.replace('.', ',') for x in v]
+    (tmp_path / 'one.csv').write_text('# Sample rate: 256 Hz\n' + '\n'.join(rows) + '\n')
+    code, _, err = _import(['--csv', str(tmp_path / 'one.csv'), '-o', str(tmp_path / 'b'),
+                            '--record-samples', str(N)], capsys)
+    assert code == 0, err
+    _check(str(tmp_path / 'b'), [v], [0])

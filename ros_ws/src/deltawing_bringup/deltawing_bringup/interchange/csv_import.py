@@ -111,6 +111,12 @@ def _layout(path, lines):
     d = None if delim == ' ' else delim
     n = len(_split(tail[-1], d))
     cells = [(ln, s, _split(s, d)) for ln, s in body]
+    if delim == ',' and n == 2 and all(_DEC_COMMA.match(s.strip()) for _, s, c in cells if len(c) == 2) and any(
+            len(c) == 1 and not _number(c[0]) and not _KV.match(s) for _, s, c in cells):
+        # one column of decimal-comma numbers under a one-cell header ('velocity [mm/s]', '0,125'): not two columns
+        cells = [(ln, s, [s.strip().replace(',', '.')] if len(c) == 2 else c) for ln, s, c in cells]
+        lines = [re.sub(r'(\d),(\d)', r'\1.\2', s) for s in lines]
+        n = 1
     comma = delim != ',' and any(_DEC_COMMA.match(x) for _, _, c in cells for x in c)
     if comma:   # a European export: decimal commas, all of them (a decimal point too would be ambiguous)
         for ln, s, c in cells:
