@@ -14,7 +14,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 from pathlib import Path
 
-from rigtest.procs import stop
+from rigtest.procs import start, stop
 from rigtest.rig import rig
 
 TYPES = ['GustChunk', 'WingStateChunk', 'ModeShapes', 'VibrometerRecord', 'ScanPointResult',
@@ -201,7 +201,7 @@ def test_a_stream_published_before_the_recorder_matched_is_reported_lost(tmp_pat
     matched. Reference: the RTPS writer numbering (1, 2, ...): the recorder with --require-complete
     finalises the bag, names the 5 it never got and exits 3 (bag/audit.py); the bag holds the last 5."""
     peer = os.path.join(os.path.dirname(__file__), 'peers', 'early_stream.py')
-    pub = subprocess.Popen([sys.executable, peer, '5', '30'], env=ros_env, stdout=subprocess.PIPE, text=True)
+    pub = start([peer, '5', '30'], ros_env)
     assert pub.stdout.readline().strip() == 'published before any reader'
     bag = str(tmp_path / 'bag')
     rec = rig(['record', '--all', '--require-complete', '-o', bag], ros_env)

@@ -10,32 +10,27 @@ from delta_wing_msgs.msg import WingStateChunk
 from deltawing_contract import qos, topics
 from rclpy.duration import Duration
 
+from rigtest.peer import run_peer
 
-def main():
-    n, limit_s = int(sys.argv[1]), float(sys.argv[2])
-    rclpy.init()
-    node = rclpy.create_node('early_stream')
+
+def send(node, n, limit_s):
     pub = node.create_publisher(WingStateChunk, topics.WING_STATE.name, qos.publisher(topics.WING_STATE))
-    try:
-        for i in range(2 * n):
-            if i == n:
-                print('published before any reader', flush=True)
-                end = time.monotonic() + limit_s
-                while not pub.get_subscription_count():
-                    if time.monotonic() > end:
-                        print('no reader came', flush=True)
-                        return 1
-                    rclpy.spin_once(node, timeout_sec=0.05)
-            m = WingStateChunk()
-            m.sequence = i
-            pub.publish(m)
-        pub.wait_for_all_acked(Duration(seconds=5.0))
-        print('published', flush=True)
-        return 0
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    for i in range(2 * n):
+        if i == n:
+            print('published before any reader', flush=True)
+            end = time.monotonic() + limit_s
+            while not pub.get_subscription_count():
+                if time.monotonic() > end:
+                    print('no reader came', flush=True)
+                    return 1
+                rclpy.spin_once(node, timeout_sec=0.05)
+        m = WingStateChunk()
+        m.sequence = i
+        pub.publish(m)
+    pub.wait_for_all_acked(Duration(seconds=5.0))
+    print('published', flush=True)
+    return 0
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    sys.exit(run_peer('early_stream', lambda node: send(node, int(sys.argv[1]), float(sys.argv[2]))))

@@ -11,6 +11,7 @@ from delta_wing_msgs.msg import RigStatus, TwinResidual, VibrometerRecord
 from deltawing_contract import qos, topics
 from rclpy.duration import Duration
 
+from rigtest.peer import run_peer
 from rigtest.twin_records import message, pairs
 
 
@@ -70,17 +71,10 @@ def watch(node, out, limit_s):
 
 
 def main():
-    rclpy.init()
-    node = rclpy.create_node(f'twin_peer_{sys.argv[1]}')
-    try:
-        if sys.argv[1] == 'pub':
-            return publish(node, float(sys.argv[2]))
-        return watch(node, sys.argv[2], float(sys.argv[3]))
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    role = sys.argv[1]
+    if role == 'pub':
+        return run_peer(f'twin_peer_{role}', lambda node: publish(node, float(sys.argv[2])))
+    return run_peer(f'twin_peer_{role}', lambda node: watch(node, sys.argv[2], float(sys.argv[3])))
 
 
 if __name__ == '__main__':
