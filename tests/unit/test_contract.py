@@ -150,3 +150,13 @@ def test_null_is_refused_by_the_table_itself_unless_the_default_is_from_the_conf
     with pytest.raises(ParameterError, match='must not be null'):
         check('delta_wing_sim', {'airspeed_mps': None})
     assert check('vibrometer', {'scan_mode': None})['scan_mode'] is None
+
+
+def test_short_topics_names_each_topic_without_its_readers():
+    """Reference: the rule by hand: with the recorder required on every topic, a source of /gust (2
+    readers), /vibrometer/records (1) and /tunnel/channels (0) waits for /tunnel/channels only."""
+    from deltawing_contract.gate import short_topics
+    counts = [('/gust', 2), ('/vibrometer/records', 1), ('/tunnel/channels', 0)]
+    assert short_topics(counts, 1) == ['/tunnel/channels']
+    assert short_topics(counts, 0) == []
+    assert short_topics(counts, 2) == ['/vibrometer/records', '/tunnel/channels']

@@ -24,7 +24,7 @@ import numpy as np
 from delta_wing_msgs.msg import ChannelChunk, GustChunk, IngestStatus, VibrometerRecord
 from deltawing_contract import qos, topics
 from deltawing_contract.limits import ACK_TIMEOUT_S, SHM_SEGMENT_BYTES
-from deltawing_contract.gate import StartGate
+from deltawing_contract.gate import StartGate, short_topics
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters, run_node
 from deltawing_contract.reporter import StatusReporter
@@ -140,6 +140,7 @@ class IngestNode(Node):
         self.t_start, self.t_last_data, self.ended = time.monotonic(), None, False
         # the start gate: publish nothing before the launcher's readers (recorder, dashboard) listen
         self.gate = StartGate(p['start_after_subscribers'], p['start_delay_s'])
+        self.readers_per_topic = p['readers_per_topic']   # the recorder on /tunnel/channels too
         self.held = []   # blocks taken while the gate was closed
         self.bad_frames = 0
         self.create_timer(0.01, self.step)
@@ -174,7 +175,7 @@ class IngestNode(Node):
     # --- the loop ------------------------------------------------------------------------------
     def step(self):
         now = time.monotonic()
-        if self.csv is not None and not self.gate.is_open(self._readers()):
+        if self.csv is not None and not self._gate_open():
             return   # the file waits for us
         blocks = []
         if self.udp is not None:
@@ -199,20 +200,33 @@ class IngestNode(Node):
         else:
             blocks = self.streams.pop()
         self.held += blocks
-        if not self.gate.is_open(self._readers()):
+        if not self._gate_open():
             if self.held and now - self.t_start > GATE_TIMEOUT_S and self.status.state != State.FAULT:
                 self.status.set(State.FAULT, f'data arrive but nothing goes out after {GATE_TIMEOUT_S:g} s: start gate '
-                                             f'{self.gate.waiting_reason(self._readers(), f"{topics.GUST.name} and {topics.VIBROMETER_RECORDS.name}")}')
+                                             f'{self._gate_reason()}')
             return
         for first, volts in self.held:
             self._publish(*self.core.feed(first, volts))
         self.held = []
         self._health(now)
 
+    def _gate_open(self):
+        short = short_topics(self._topic_readers(), self.readers_per_topic)
+        return self.gate.is_open(self._readers()) and not short
+
+    def _gate_reason(self):
+        short = short_topics(self._topic_readers(), self.readers_per_topic)
+        if self.gate.is_open(self._readers()) and short:
+            return f'waiting for {self.readers_per_topic} reader(s) on {", ".join(short)}'
+        return self.gate.waiting_reason(self._readers(), f'{topics.GUST.name} and {topics.VIBROMETER_RECORDS.name}')
+
+    def _topic_readers(self):
+        return [(p.topic_name, p.get_subscription_count()) for p in (self.pub_gust, self.pub_rec, self.pub_chan)]
+
     def _readers(self):
         """Readers matched on both streams every reader of the rig takes, /gust and /vibrometer/records
-        (the recorder subscribes topic by topic; the dashboard does not read /tunnel/channels, whose
-        recorder subscription the gate's delay covers)."""
+        (the recorder subscribes topic by topic; the dashboard does not read /tunnel/channels: the
+        recorder's subscription there is readers_per_topic's)."""
         return min(pub.get_subscription_count() for pub in (self.pub_gust, self.pub_rec))
 
     def _health(self, now):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 
 from deltawing_contract import qos, topics
-from deltawing_contract.gate import StartGate
+from deltawing_contract.gate import StartGate, short_topics
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters
 from deltawing_contract.reporter import StatusReporter
@@ -25,6 +25,11 @@ from .bag.contents import load
 from .bag.playlist import schedule, topic_qos
 
 END_ACK_S = 10.0   # at the end of the bag: how long reliable readers get to acknowledge everything
+
+
+#: How long the playback waits, once its gate topic has its readers, for a reader on every other
+#: topic (readers_per_topic: the recorder) before it reports FAULT (our choice; matching takes < 2 s here).
+PER_TOPIC_WAIT_S = 30.0
 
 
 class ReplayNode(Node):
@@ -92,9 +97,19 @@ class ReplayNode(Node):
         gate_topic = self.opts['gate_topic']
         pub = self.pubs.get(gate_topic) or next(iter(self.pubs.values()), None)
         count = pub.get_subscription_count() if pub is not None else 0
-        if self.gate.is_open(count):
+        # the recorder reads every topic: matched on each before the first message, not only the gate's
+        short = short_topics([(t, p.get_subscription_count()) for t, p in self.pubs.items()
+                              if t not in topics.ROS_SYSTEM_TOPICS], self.opts['readers_per_topic'])
+        if not self.gate.is_open(count):
+            reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic)
+        elif short:
+            reason = f'waiting for {self.opts["readers_per_topic"]} reader(s) on {", ".join(short)}'
+            if time.monotonic() - self.gate.opened_at > PER_TOPIC_WAIT_S:   # a reader that never comes: said
+                self.status.set(State.FAULT, f'nothing played after {PER_TOPIC_WAIT_S:g} s: {reason}')
+                return False
+        else:
             return True
-        self.status.set(State.IDLE, self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic))
+        self.status.set(State.IDLE, reason)
         return False
 
     def step(self):

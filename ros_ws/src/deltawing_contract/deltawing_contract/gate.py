@@ -30,3 +30,10 @@ class StartGate:
         if self.opened_at is None:
             return f'waiting for {self.required} subscribers on {topic} ({subscriber_count} now)'
         return f'start delay {self.delay_s:g} s'
+
+
+def short_topics(counts, required: int) -> list:
+    """The topics among (topic, matched readers) with fewer than ``required`` readers: a source that
+    publishes several streams waits until the recorder (which reads every topic) is matched on each,
+    not only on the one its gate counts. [] when every topic has them."""
+    return [t for t, n in counts if n < required]

@@ -113,6 +113,10 @@ _GATE = (
     _time('start_delay_s', 0.0, 'start gate: wait this long after the readers matched'),
 )
 
+#: Sources of several streams: the recorder must be matched on each, not only on the gate's topic.
+_READERS_PER_TOPIC = _count('readers_per_topic', 0, 'start gate: also wait until every topic this node publishes '
+                                                    'has this many readers (the launcher: 1 with the recorder)', 64)
+
 NODES = {
     'delta_wing_sim': (
         _speed('airspeed_mps', 20.0, 'tunnel airspeed U'),
@@ -188,6 +192,7 @@ NODES = {
         Param('clock_rate_hz', 'float', 40.0, '/clock rate', 'Hz', min=0.0, max=1000.0, min_exclusive=True),
         *_GATE,
         Param('gate_topic', 'str', '/wing_state', 'the topic whose readers the start gate counts'),
+        _READERS_PER_TOPIC,
         Param('exit_at_end', 'bool', False, 'exit when the bag has been played'),
     ),
     'ingest': (
@@ -198,6 +203,7 @@ NODES = {
         _time('wait_timeout_s', 0.0, 'no data at all for this long: FAULT (0 = keep waiting)'),
         _time('idle_end_s', 1.0, 'no new data for this long after data: the stream ended (flush, IDLE)'),
         *_GATE,
+        _READERS_PER_TOPIC,
     ),
     'daq_sim': (
         Param('map', 'str', '', 'the channel map of the channels to emulate (docs/tunnel.md); required'),

@@ -183,11 +183,11 @@ class Launcher:
             elif spec.module == 'deltawing_bringup.replay':
                 # a replayed bag in place of the plant: play when the vibrometer and recorder listen
                 gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge,
-                        'start_delay_s': 1.5 if self.record else 0.0}
+                        'start_delay_s': 1.5 if self.record else 0.0, 'readers_per_topic': int(bool(self.record))}
             elif spec.module == 'deltawing_bringup.ingest_node':
                 # tunnel data out only when the recorder (and dashboard) listen on /gust
                 gate = {'start_after_subscribers': int(bool(self.record)) + bridge,
-                        'start_delay_s': 1.0 if self.record else 0.0}
+                        'start_delay_s': 1.0 if self.record else 0.0, 'readers_per_topic': int(bool(self.record))}
             elif spec.module == 'deltawing_bringup.daq_sim':
                 # the emulated DAQ sends when the ingest is up (and the recorder has matched its topics)
                 gate = {'start_after_subscribers': int('ingest' in names or bool(self.record)),
