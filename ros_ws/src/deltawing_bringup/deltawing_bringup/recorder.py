@@ -1,7 +1,8 @@
 """Recorder node: records rig topics, serialized (never decoded), into a rosbag2/MCAP bag.
 
 Like `ros2 bag record`: topics by name, --all, a regex, excludes; new topics are picked up as
-they appear. Each topic is subscribed with the reliability and durability its publishers offer
+they appear, and the rig's own (deltawing_contract.topics.DATA_TOPICS) are subscribed at once with
+the contract's QoS, so a batch stream that starts between two discovery rounds is not missed. Each topic is subscribed with the reliability and durability its publishers offer
 (reliable + keep-all when they are reliable, so the recorder drops nothing it can keep up with),
 and the offered QoS profiles and type hash are stored in the bag. Log time = receive time and
 publish time = the publisher's send time (the middleware's message info); with --use-sim-time
@@ -18,6 +19,7 @@ import time
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
@@ -28,7 +30,7 @@ from deltawing_contract.interfaces import message_class
 from deltawing_contract.lifetime import die_with_parent
 
 from .bag.audit import INCOMPLETE, StreamAudit
-from .bag.writer import CHUNK_SIZE, BagWriter
+from .bag.writer import CHUNK_MESSAGES, CHUNK_SIZE, BagWriter
 
 DEFAULT_EXCLUDES = topics.ROS_SYSTEM_TOPICS
 CLOCK_TOPIC = topics.CLOCK.name
@@ -74,15 +76,57 @@ class Recorder(Node):
         self.paused = False
         self.received = 0
         self._subs = {}
+        self._early = {}   # contract topics subscribed before any publisher was seen: name -> Topic
         self.audit = StreamAudit(STREAMS)
+        for t in topics.DATA_TOPICS:
+            if self.wanted(t.name) or (use_sim_time and t.name == CLOCK_TOPIC):
+                self._subscribe_early(t)
         self.create_timer(discovery_period_s, self.discover)
         self.create_service(Trigger, '~/pause', self._pause)
         self.create_service(Trigger, '~/resume', self._resume)
         self.discover()
 
+    def _subscribe_early(self, t):
+        """The rig's own topics are known before they appear: subscribed at once with the contract's
+        QoS, so a stream that starts before the next discovery round (a batch run) is not missed."""
+        self._subs[t.name] = self.create_subscription(
+            message_class(t.type), t.name, lambda data, info, n=t.name: self._on_message(n, data, info),
+            qos.matching([qos.publisher(t)]), raw=True)
+        self._early[t.name] = t
+
+    def _register_early(self, name, infos):
+        """An early topic into the bag: the QoS and type hash its publishers offer (the contract's
+        if none is visible yet: the message came before the graph said who sent it)."""
+        t = self._early.pop(name)
+        offered = [i.qos_profile for i in infos] or [qos.publisher(t)]
+        self.writer.add_topic(name, t.type, [qos.to_metadata(q) for q in offered],
+                              str(infos[0].topic_type_hash) if infos else None)
+        self.audit.publishers(name, len(infos))
+        self.get_logger().info(f'recording {name} [{t.type}]')
+
+    def _early_fits(self, name, types, infos):
+        """Whether the early subscription serves these publishers: the contract's type, and QoS the
+        contract reader matches (a best-effort or volatile foreign writer needs its own reader)."""
+        t = self._early[name]
+        want = qos.matching([qos.publisher(t)])
+        return types[0] == t.type and all(
+            int(i.qos_profile.reliability) == int(want.reliability)
+            and (int(want.durability) != int(DurabilityPolicy.TRANSIENT_LOCAL)
+                 or int(i.qos_profile.durability) == int(DurabilityPolicy.TRANSIENT_LOCAL)) for i in infos)
+
     def discover(self):
         for name, types in self.get_topic_names_and_types():
             wanted = self.wanted(name) or (self.use_sim_time and name == CLOCK_TOPIC)   # the time base
+            if name in self._early:
+                infos = self.get_publishers_info_by_topic(name)
+                if not infos:
+                    continue
+                if self._early_fits(name, types, infos):
+                    self._register_early(name, infos)
+                    continue
+                self.destroy_subscription(self._subs.pop(name))   # subscribed again below, as offered
+                self.get_logger().info(f'{name}: its publishers offer another type or QoS than the contract')
+                del self._early[name]
             if name in self._subs and name in STREAMS:
                 self.audit.publishers(name, self.count_publishers(name))
             if name in self._subs or not wanted:
@@ -107,6 +151,8 @@ class Recorder(Node):
             self.get_logger().info(f'recording {name} [{msgtype}]')
 
     def _on_message(self, topic, data, info):
+        if topic in self._early:   # before discovery named its publishers
+            self._register_early(topic, self.get_publishers_info_by_topic(topic))
         self.audit.message(topic, info.get('publication_sequence_number') or 0)   # a pause is not a loss
         if self.paused:
             return
@@ -185,6 +231,8 @@ def add_arguments(parser):
     parser.add_argument('--compression', choices=['zstd', 'lz4', 'none'], default='zstd', help='MCAP chunk compression')
     parser.add_argument('--chunk-size', type=T.int_in(1024, 1 << 30, 'bytes'), default=CHUNK_SIZE,
                         help='MCAP chunk size, uncompressed [bytes]; a damaged chunk is lost whole')
+    parser.add_argument('--chunk-messages', type=T.int_in(1, 1 << 20, 'messages'), default=CHUNK_MESSAGES,
+                        help='MCAP chunk length in messages at most; a damaged chunk loses at most this many')
     parser.add_argument('--max-bag-size', type=T.int_in(1 << 16, None, 'bytes'), help='split to a new file above this size [bytes]')
     parser.add_argument('--max-bag-duration', type=T.float_in('s', 0.0, exclusive=True), help='split to a new file after this long [s]')
     parser.add_argument('--duration', type=T.float_in('s', 0.0, exclusive=True), help='stop after this long [s] (default: until SIGINT/SIGTERM)')
@@ -209,7 +257,7 @@ def run(args) -> int:
     custom.setdefault('project_version', _project_version())
     custom.setdefault('recorded_by', 'rig record')
     custom['time_base'] = 'simulation' if args.use_sim_time else 'receive'
-    kwargs = dict(compression=args.compression, chunk_size=args.chunk_size,
+    kwargs = dict(compression=args.compression, chunk_size=args.chunk_size, chunk_messages=args.chunk_messages,
                   split_size_bytes=args.max_bag_size, split_duration_s=args.max_bag_duration,
                   custom_data=custom)
     try:
