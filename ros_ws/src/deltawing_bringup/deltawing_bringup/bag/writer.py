@@ -4,8 +4,8 @@ Uses the `mcap` library's Writer (zstd chunk compression, chunk indexes, summary
 adds what rosbag2's MCAP storage plugin adds: profile `ros2`, `ros2msg` schemas, channel metadata
 `offered_qos_profiles` + `topic_type_hash`, and the `rosbag2` metadata record. Split by size or
 duration starts a new `<bag>_<i>.mcap` (schemas and channels repeated, so each file stands alone).
-Crash safety: a chunk is closed when it reaches chunk_size or flush_interval_s has passed, so a
-kill -9 loses at most that much; `bag repair` rebuilds summary, indexes and metadata.yaml.
+Crash safety: a chunk is closed when it reaches chunk_size or chunk_messages or flush_interval_s has
+passed, so a kill -9 (or a damaged chunk) loses at most that much; `bag repair` rebuilds summary, indexes and metadata.yaml.
 """
 import os
 import time
@@ -22,12 +22,17 @@ LIBRARY = 'deltawing-rig bag writer (mcap-python)'
 #: what one flipped bit costs: about 1/40 of the 34 s demo bag (rosbag2's MCAP plugin uses 768 KiB,
 #: which made a demo bag of 12 chunks where a flip cost 17 % of the messages).
 CHUNK_SIZE = 128 * 1024
+#: Messages per MCAP chunk at most: a chunk of small messages (a batch run's burst of gust chunks,
+#: clock and progress ticks) held up to 46 of a demo bag's 482 messages at 128 KiB, so one flip
+#: there cost 9.5 %; at most 16 bounds it to 16 messages (3 % of the demo bag).
+CHUNK_MESSAGES = 16
 
 
 class BagWriter:
     """Write a rosbag2/MCAP bag. Call add_topic once per topic, write() per message, close()."""
 
-    def __init__(self, bag_dir, *, compression='zstd', chunk_size=CHUNK_SIZE, flush_interval_s=1.0,
+    def __init__(self, bag_dir, *, compression='zstd', chunk_size=CHUNK_SIZE, chunk_messages=CHUNK_MESSAGES,
+                 flush_interval_s=1.0,
                  split_size_bytes=None, split_duration_s=None, custom_data=None, typesupport=None):
         if os.path.exists(bag_dir):
             raise FileExistsError(f'bag {bag_dir} exists already; not overwriting')
@@ -39,6 +44,8 @@ class BagWriter:
         self.compression = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4}.get(
             compression, CompressionType.NONE)
         self.chunk_size = int(chunk_size)
+        self.chunk_messages = int(chunk_messages)
+        self._in_chunk = 0    # messages since the last chunk this writer closed itself
         self.flush_interval_s = flush_interval_s
         self.split_size_bytes = split_size_bytes
         self.split_duration_ns = None if split_duration_s is None else int(split_duration_s * 1e9)
@@ -123,9 +130,13 @@ class BagWriter:
         current['end_ns'] = max(current['end_ns'], log_time_ns)
         current['message_count'] += 1
         self.counts[topic] += 1
+        self._in_chunk += 1
         now = time.monotonic()
         if self.flush_interval_s is not None and now - self._last_flush >= self.flush_interval_s:
             self.flush()
+        elif self._in_chunk >= self.chunk_messages:
+            self._writer.flush()   # closes the chunk (no fsync: that is flush_interval_s's)
+            self._in_chunk = 0
 
     def _should_split(self, current, log_time_ns):
         if self.split_duration_ns is not None and log_time_ns - current['start_ns'] >= self.split_duration_ns:
@@ -139,6 +150,7 @@ class BagWriter:
         self._writer.flush()
         os.fsync(self._file.fileno())
         self._last_flush = time.monotonic()
+        self._in_chunk = 0
 
     def set_custom_data(self, key, value):
         self.custom_data[str(key)] = str(value)
