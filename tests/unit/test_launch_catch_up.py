@@ -53,3 +53,20 @@ def test_a_consumer_that_never_started_or_stalled_fails_the_run():
     assert failed == [f"vibrometer stalled at t = 20.000 s of 34.000 s for {STALL_S:g} s (its status: '1 scan points')"]
     status['vibrometer'] = _st(RigStatus.STATE_IDLE, 34.0, 'scan complete')
     assert unfinished_consumers(status, sources, watched, active, moved, 100.0, 200.0) == ([], [])
+
+
+def test_the_dashboard_and_the_twin_monitors_are_never_failed_for_it():
+    """Reference: the rule (supervisor.MUST_FINISH, review finding): a dashboard on an ingest run has
+    no /wing_state and stays IDLE at t = 0, a twin monitor's time stops at its last pairing; neither
+    fails the run, however long after the end; a lagging one is still waited for."""
+    sources = ['ingest']
+    watched = sources + ['rerun_bridge', 'twin_residuals']
+    status = {'ingest': _st(RigStatus.STATE_IDLE, 30.0, 'stream ended'),
+              'rerun_bridge': _st(RigStatus.STATE_IDLE, 0.0, '0 wing-state, 300 gust'),
+              'twin_residuals': _st(RigStatus.STATE_RUNNING, 0.0, '0 pairs')}
+    moved = {'rerun_bridge': 90.0, 'twin_residuals': 90.0}
+    assert unfinished_consumers(status, sources, watched, {'ingest', 'twin_residuals'}, moved, 100.0,
+                                100.0 + STALL_S + 0.1) == ([], [])
+    moved['twin_residuals'] = 100.0
+    assert unfinished_consumers(status, sources, watched, {'ingest', 'twin_residuals'}, moved, 100.0,
+                                101.0) == (['twin_residuals'], [])

@@ -41,16 +41,22 @@ def lagging_consumers(status, sources, watched, moved_at, now):
             and now - moved_at.get(n, now) < STALL_S]
 
 
+#: Consumers whose output is the run's product: the vibrometer (its records). One that never starts
+#: or stalls fails the run; the others (the dashboard, the twin's monitors, which time themselves by
+#: their own inputs and timeouts) are waited for while they lag, never failed for it.
+MUST_FINISH = ('vibrometer',)
+
+
 def unfinished_consumers(status, sources, watched, ever_active, moved_at, ended_at, now):
     """(waiting, failed) once the sources have ended: consumers still to wait for (lagging, or not
-    started yet for less than STALL_S since the end), and why each consumer that will not finish
-    fails the run: one that never left its waiting state (no mode shapes, no status at all) or
-    stalled behind the end. Such a run made less than it was asked for: it is not complete."""
+    started yet for less than STALL_S since the end), and why each MUST_FINISH consumer that will
+    not finish fails the run: one that never left its waiting state (no mode shapes, no status at
+    all) or stalled behind the end. Such a run made less than it was asked for: it is not complete."""
     t_end = max(status[n].sim_time_s for n in sources)
     waiting = lagging_consumers(status, sources, watched, moved_at, now)
     failed = []
     for n in watched:
-        if n in sources or n in waiting:
+        if n in sources or n in waiting or n not in MUST_FINISH:
             continue
         st = status.get(n)
         if st is None or n not in ever_active:
@@ -208,7 +214,7 @@ class Supervisor:
         if stop_when == 'end_of_stream' and self.sources and all(
                 n in self.ever_active and self.status[n].state not in ACTIVE for n in self.sources):
             now = time.monotonic()
-            self.ended_at = self.ended_at or now
+            self.ended_at = self.ended_at or now   # reset below when a source runs again
             waiting, failed = unfinished_consumers(self.status, self.sources, self.watched, self.ever_active,
                                                    self.moved_at, self.ended_at, now)
             if failed:
@@ -220,6 +226,7 @@ class Supervisor:
                     _say(f'stream ended; waiting for {", ".join(waiting)} to process it')
                 return None
             return 'every node finished its stream'
+        self.ended_at = None
         return None
 
     def close(self):
