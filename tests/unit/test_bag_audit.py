@@ -26,8 +26,11 @@ def test_what_cannot_be_judged_is_said_and_not_counted():
     assert _audit([3, 4], publishers=2).unjudged() == ['/gust: not checked for losses (2 publishers)']
     assert _audit([0, 0]).unjudged() == ['/gust: not checked for losses (no publication sequence numbers from the '
                                          'middleware)']
-    assert _audit([5, 6, 1, 2]).losses() == []
     assert 'a new writer' in _audit([5, 6, 1, 2]).unjudged()[0]
+    # what was counted before the new writer came is still a loss (review finding)
+    assert _audit([5, 6, 1, 2]).losses() == [
+        '/gust: the first 4 messages were published before the recorder matched and are not in the bag '
+        '(counted until: publication numbers started again (6 then 1: a new writer))']
 
 
 def test_other_topics_are_not_audited():

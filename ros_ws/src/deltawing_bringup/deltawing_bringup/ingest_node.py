@@ -176,6 +176,9 @@ class IngestNode(Node):
     def step(self):
         now = time.monotonic()
         if self.csv is not None and not self._gate_open():
+            if now - self.t_start > GATE_TIMEOUT_S and self.status.state != State.FAULT:
+                self.status.set(State.FAULT, f'nothing read from {self.address} after {GATE_TIMEOUT_S:g} s: '
+                                             f'start gate {self._gate_reason()}')
             return   # the file waits for us
         blocks = []
         if self.udp is not None:

@@ -59,6 +59,7 @@ class ReplayNode(Node):
         if self.pub_clock is not None:
             self.create_timer(1.0 / o['clock_rate_hz'], self._publish_clock)
         self.gate = StartGate(o['start_after_subscribers'], o['start_delay_s'])
+        self.t_created = time.monotonic()   # the per-topic wait's start when the gate is open at once
         self.index, self.published, self.loops = 0, 0, 0
         self.paused, self._pause_t = False, None
         self.t_start = None          # monotonic time of playback time 0 (moved on by pauses)
@@ -104,7 +105,7 @@ class ReplayNode(Node):
             reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic)
         elif short:
             reason = f'waiting for {self.opts["readers_per_topic"]} reader(s) on {", ".join(short)}'
-            if time.monotonic() - self.gate.opened_at > PER_TOPIC_WAIT_S:   # a reader that never comes: said
+            if time.monotonic() - (self.gate.opened_at or self.t_created) > PER_TOPIC_WAIT_S:   # never comes: said
                 self.status.set(State.FAULT, f'nothing played after {PER_TOPIC_WAIT_S:g} s: {reason}')
                 return False
         else:

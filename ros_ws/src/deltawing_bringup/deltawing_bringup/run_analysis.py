@@ -200,7 +200,8 @@ def _record_frequency(r):
     x = np.asarray(r.reference_angle_rad, float)
     if x.size < 16 or not np.isfinite(x).all():
         return None
-    f, p = signal.periodogram(x, float(r.sample_rate_hz), window='hann', detrend='constant', nfft=64 * x.size)
+    nfft = max(x.size, min(64 * x.size, 1 << 20))   # 2^20 points at most (a long imported record)
+    f, p = signal.periodogram(x, float(r.sample_rate_hz), window='hann', detrend='constant', nfft=nfft)
     return _peak(f, p)
 
 

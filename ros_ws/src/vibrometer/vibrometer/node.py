@@ -85,7 +85,7 @@ class VibrometerNode(Node):
         self.shapes = None
         self.instrument = None
         self.backlog = []
-        self.records = {}          # point index -> recent valid records
+        self.records = {}          # (point index, x, y) -> recent valid records
         self.sequence = 0
         self.thickness_m = float('nan')
         pub, t = self.create_publisher, topics
@@ -96,7 +96,7 @@ class VibrometerNode(Node):
         self.create_service(SetScan, t.SET_SCAN[1], self.on_set_scan)
         # records wait until their readers (recorder, dashboard, twin) are matched: none is lost
         self.records_gate = StartGate(p['records_after_subscribers'])
-        self.held = []
+        self.held, self.held_since = [], None
         self.create_timer(0.1, lambda: self.held and self._release_held())
         self.status = StatusReporter(self, self._progress, reason='waiting for mode shapes')
         self.status.publish()
@@ -137,9 +137,15 @@ class VibrometerNode(Node):
             return
         n = self.pub_rec.get_subscription_count()
         if self.held and not self.records_gate.is_open(n):
-            self.status.set(State.RUNNING, f'{len(self.held)} records held: '
-                                           f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name)}')
+            self.held_since = self.held_since or time.monotonic()
+            why = (f'{len(self.held)} records held: '
+                   f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name)}')
+            if time.monotonic() - self.held_since > HOLD_TIMEOUT_S:   # a reader that never comes: said
+                self.status.set(State.FAULT, f'for {HOLD_TIMEOUT_S:g} s, {why}')
+            else:
+                self.status.set(State.RUNNING, why)
             return
+        self.held_since = None
         for rec in self.held:
             self.publish_record(rec)
         self.held = []
@@ -152,7 +158,9 @@ class VibrometerNode(Node):
         m = record_message(rec, self.sequence)
         self.sequence += 1
         self.pub_rec.publish(m)
-        recent = self.records.setdefault(rec.point.index, [])
+        # averaged per point of the scan the record was taken in (a held record of an old scan
+        # is not averaged with the new scan's point of the same index)
+        recent = self.records.setdefault((rec.point.index, rec.point.x_m, rec.point.y_m), [])
         recent.append(rec)
         del recent[:-self.spectrum.n_averages]
         self.publish_result(recent, m.header.stamp)
@@ -230,6 +238,9 @@ class VibrometerNode(Node):
         return self.instrument.next_sample_index / self.settings.sample_rate_hz, self.sequence - 1
 
 
+#: Records held this long for readers that do not come: FAULT (our choice, as the ingest's gate:
+#: the launcher's readers match within seconds).
+HOLD_TIMEOUT_S = 30.0
 MAX_BACKLOG = 4000   # messages held before the first measured record (~200 s of 0.05 s wing-state chunks)
 
 

@@ -57,13 +57,14 @@ class StreamAudit:
         """One line per stream that lost messages (empty: every audited stream is whole)."""
         out = []
         for topic, s in sorted(self.seen.items()):
-            if s.unjudged or not s.first:
+            if not s.first:
                 continue
+            until = f' (counted until: {s.unjudged})' if s.unjudged else ''
             if s.first > 1:
                 out.append(f'{topic}: the first {s.first - 1} messages were published before the recorder '
-                           f'matched and are not in the bag')
+                           f'matched and are not in the bag{until}')
             if s.lost:
-                out.append(f'{topic}: {s.lost} messages lost in {s.gaps} gaps of the publication sequence')
+                out.append(f'{topic}: {s.lost} messages lost in {s.gaps} gaps of the publication sequence{until}')
         return out
 
     def unjudged(self) -> list:

@@ -111,9 +111,12 @@ def _layout(path, lines):
     d = None if delim == ' ' else delim
     n = len(_split(tail[-1], d))
     cells = [(ln, s, _split(s, d)) for ln, s in body]
-    if delim == ',' and n == 2 and all(_DEC_COMMA.match(s.strip()) for _, s, c in cells if len(c) == 2) and any(
-            len(c) == 1 and not _number(c[0]) and not _KV.match(s) for _, s, c in cells):
-        # one column of decimal-comma numbers under a one-cell header ('velocity [mm/s]', '0,125'): not two columns
+    pairs = [c for _, s, c in cells if len(c) == 2]
+    if delim == ',' and n == 2 and all(_DEC_COMMA.match(','.join(c)) for c in pairs) and any(
+            len(c) == 1 and not _number(c[0]) and not _KV.match(s) for _, s, c in cells) and len(
+            {len(re.match(r'\d+', c[1]).group()) for c in pairs}) == 1:
+        # one column of decimal-comma numbers under a one-cell header ('velocity [mm/s]', '0,125'), printed
+        # with a fixed number of decimals as exports do: not two columns (integer pairs of varying width are)
         cells = [(ln, s, [s.strip().replace(',', '.')] if len(c) == 2 else c) for ln, s, c in cells]
         lines = [re.sub(r'(\d),(\d)', r'\1.\2', s) for s in lines]
         n = 1
@@ -411,8 +414,9 @@ def _records(path, m, have, rows, lines, t, half, chans, ref, wide, cols, decl, 
              else float(xy[0]) if xy is not None else float(m['point']['x_m']))
         y = (_float(cell(first, 'y'), path, lines[first], cols.header[have['y']]) * L if 'y' in have
              else float(xy[1]) if xy is not None else float(m['point']['y_m']))
-        if ('x' not in have or 'y' not in have) and xy is None and ('point', 'x_m') not in m.get('given', {}) \
-                and pid not in placed:   # said once per point: where its records go, and how to say otherwise
+        given = m.get('given', {})
+        if 'x' not in have and 'y' not in have and xy is None and ('point', 'x_m') not in given \
+                and ('point', 'y_m') not in given and pid not in placed:   # said once per point: where its records go, and how to say otherwise
             placed.add(pid)
             notes.append(f'point {pid}: no x/y column and no mapping point: placed at x = {x:.5g} m, y = {y:.5g} m '
                          f'(the default measurement point near the tip, physics brief s.2; give the mapping '
