@@ -160,3 +160,17 @@ def test_short_topics_names_each_topic_without_its_readers():
     assert short_topics(counts, 1) == ['/tunnel/channels']
     assert short_topics(counts, 0) == []
     assert short_topics(counts, 2) == ['/vibrometer/records', '/tunnel/channels']
+
+
+def test_reader_matches_follows_dds_request_offered():
+    """Reference: the DDS request/offered rule: a reliable reader matches reliable writers only, a
+    transient-local reader transient-local writers only; best effort and volatile readers match all."""
+    from rclpy.qos import DurabilityPolicy as D, QoSProfile, ReliabilityPolicy as R
+    from deltawing_contract.qos import reader_matches
+
+    def prof(r, d):
+        return QoSProfile(depth=1, reliability=r, durability=d)
+    rel_tl, rel_vol, be_vol = prof(R.RELIABLE, D.TRANSIENT_LOCAL), prof(R.RELIABLE, D.VOLATILE), prof(R.BEST_EFFORT, D.VOLATILE)
+    assert reader_matches(rel_tl, [rel_tl]) and not reader_matches(rel_tl, [rel_vol])
+    assert reader_matches(rel_vol, [rel_tl, rel_vol]) and not reader_matches(rel_vol, [be_vol])
+    assert reader_matches(be_vol, [rel_tl, rel_vol, be_vol])

@@ -19,7 +19,6 @@ import time
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
@@ -108,11 +107,8 @@ class Recorder(Node):
         """Whether the early subscription serves these publishers: the contract's type, and QoS the
         contract reader matches (a best-effort or volatile foreign writer needs its own reader)."""
         t = self._early[name]
-        want = qos.matching([qos.publisher(t)])
-        return types[0] == t.type and all(
-            int(i.qos_profile.reliability) == int(want.reliability)
-            and (int(want.durability) != int(DurabilityPolicy.TRANSIENT_LOCAL)
-                 or int(i.qos_profile.durability) == int(DurabilityPolicy.TRANSIENT_LOCAL)) for i in infos)
+        return types[0] == t.type and qos.reader_matches(qos.matching([qos.publisher(t)]),
+                                                         [i.qos_profile for i in infos])
 
     def discover(self):
         for name, types in self.get_topic_names_and_types():

@@ -33,6 +33,14 @@ def matching(offered, depth: int = 1000) -> QoSProfile:
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
+def reader_matches(reader: QoSProfile, offered) -> bool:
+    """Whether this reader matches every offered writer profile (DDS request/offer: a reliable
+    reader needs reliable writers, a transient-local one transient-local writers)."""
+    rel, tl = int(ReliabilityPolicy.RELIABLE), int(DurabilityPolicy.TRANSIENT_LOCAL)
+    return all((int(reader.reliability) != rel or int(q.reliability) == rel)
+               and (int(reader.durability) != tl or int(q.durability) == tl) for q in offered)
+
+
 def recorded(reliable: bool, transient_local: bool, depth: int) -> QoSProfile:
     """The publisher profile a topic was recorded with (replay offers what was offered)."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth),
