@@ -174,3 +174,16 @@ def test_reader_matches_follows_dds_request_offered():
     assert reader_matches(rel_tl, [rel_tl]) and not reader_matches(rel_tl, [rel_vol])
     assert reader_matches(rel_vol, [rel_tl, rel_vol]) and not reader_matches(rel_vol, [be_vol])
     assert reader_matches(be_vol, [rel_tl, rel_vol, be_vol])
+
+
+def test_the_gate_also_waits_for_a_reader_on_every_topic():
+    """Reference: the rule by hand: required 1 on /gust, no delay, per_topic 1: open only once
+    /tunnel/channels has its reader too, and the reason names that topic; then it stays open."""
+    gate = StartGate(1, 0.0, per_topic=1, clock=lambda: 0.0)
+    counts = [('/gust', 1), ('/tunnel/channels', 0)]
+    assert not gate.is_open(0, counts)
+    assert gate.waiting_reason(0, '/gust', counts) == 'waiting for 1 subscribers on /gust (0 now)'
+    assert not gate.is_open(1, counts)
+    assert gate.waiting_reason(1, '/gust', counts) == 'waiting for 1 reader(s) on /tunnel/channels'
+    assert gate.is_open(1, [('/gust', 1), ('/tunnel/channels', 1)]) and gate.is_open(0, counts)
+    assert not StartGate(per_topic=1).is_open(0, [('/gust', 0)]) and StartGate(per_topic=1).is_open(0, [('/gust', 1)])

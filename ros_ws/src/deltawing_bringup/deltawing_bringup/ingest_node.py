@@ -24,7 +24,7 @@ import numpy as np
 from delta_wing_msgs.msg import ChannelChunk, GustChunk, IngestStatus, VibrometerRecord
 from deltawing_contract import qos, topics
 from deltawing_contract.limits import ACK_TIMEOUT_S, SHM_SEGMENT_BYTES
-from deltawing_contract.gate import StartGate, short_topics
+from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters, run_node
 from deltawing_contract.reporter import StatusReporter
@@ -43,9 +43,6 @@ from vibrometer.node import record_message
 
 
 
-#: A start gate still closed this long after the start while data arrive: FAULT (our choice: the
-#: launcher's readers match within seconds; a gate that never opens held every block, silently).
-GATE_TIMEOUT_S = 30.0
 
 
 class UdpReceiver:
@@ -139,8 +136,8 @@ class IngestNode(Node):
         self.status = StatusReporter(self, self._progress, reason=f'waiting for data on {self.address}')
         self.t_start, self.t_last_data, self.ended = time.monotonic(), None, False
         # the start gate: publish nothing before the launcher's readers (recorder, dashboard) listen
-        self.gate = StartGate(p['start_after_subscribers'], p['start_delay_s'])
-        self.readers_per_topic = p['readers_per_topic']   # the recorder on /tunnel/channels too
+        # per topic: the recorder on /tunnel/channels too (the dashboard does not read it)
+        self.gate = StartGate(p['start_after_subscribers'], p['start_delay_s'], p['readers_per_topic'])
         self.held = []   # blocks taken while the gate was closed
         self.bad_frames = 0
         self.create_timer(0.01, self.step)
@@ -214,22 +211,18 @@ class IngestNode(Node):
         self._health(now)
 
     def _gate_open(self):
-        short = short_topics(self._topic_readers(), self.readers_per_topic)
-        return self.gate.is_open(self._readers()) and not short
+        return self.gate.is_open(self._readers(), self._topic_readers())
 
     def _gate_reason(self):
-        short = short_topics(self._topic_readers(), self.readers_per_topic)
-        if self.gate.is_open(self._readers()) and short:
-            return f'waiting for {self.readers_per_topic} reader(s) on {", ".join(short)}'
-        return self.gate.waiting_reason(self._readers(), f'{topics.GUST.name} and {topics.VIBROMETER_RECORDS.name}')
+        return self.gate.waiting_reason(self._readers(), f'{topics.GUST.name} and {topics.VIBROMETER_RECORDS.name}',
+                                        self._topic_readers())
 
     def _topic_readers(self):
         return [(p.topic_name, p.get_subscription_count()) for p in (self.pub_gust, self.pub_rec, self.pub_chan)]
 
     def _readers(self):
         """Readers matched on both streams every reader of the rig takes, /gust and /vibrometer/records
-        (the recorder subscribes topic by topic; the dashboard does not read /tunnel/channels: the
-        recorder's subscription there is readers_per_topic's)."""
+        (the recorder's subscription on /tunnel/channels is the gate's per-topic count)."""
         return min(pub.get_subscription_count() for pub in (self.pub_gust, self.pub_rec))
 
     def _health(self, now):

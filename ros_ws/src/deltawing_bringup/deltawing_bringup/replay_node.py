@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 
 from deltawing_contract import qos, topics
-from deltawing_contract.gate import StartGate, short_topics
+from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters
 from deltawing_contract.reporter import StatusReporter
@@ -25,11 +25,6 @@ from .bag.contents import load
 from .bag.playlist import schedule, topic_qos
 
 END_ACK_S = 10.0   # at the end of the bag: how long reliable readers get to acknowledge everything
-
-
-#: How long the playback waits, once its gate topic has its readers, for a reader on every other
-#: topic (readers_per_topic: the recorder) before it reports FAULT (our choice; matching takes < 2 s here).
-PER_TOPIC_WAIT_S = 30.0
 
 
 class ReplayNode(Node):
@@ -58,7 +53,8 @@ class ReplayNode(Node):
         self.create_service(Trigger, '~/toggle_paused', lambda rq, rs: self._set_paused(not self.paused, rs))
         if self.pub_clock is not None:
             self.create_timer(1.0 / o['clock_rate_hz'], self._publish_clock)
-        self.gate = StartGate(o['start_after_subscribers'], o['start_delay_s'])
+        # per topic: the recorder reads every topic, matched on each before the first message
+        self.gate = StartGate(o['start_after_subscribers'], o['start_delay_s'], o['readers_per_topic'])
         self.t_created = time.monotonic()   # the per-topic wait's start when the gate is open at once
         self.index, self.published, self.loops = 0, 0, 0
         self.paused, self._pause_t = False, None
@@ -98,18 +94,16 @@ class ReplayNode(Node):
         gate_topic = self.opts['gate_topic']
         pub = self.pubs.get(gate_topic) or next(iter(self.pubs.values()), None)
         count = pub.get_subscription_count() if pub is not None else 0
-        # the recorder reads every topic: matched on each before the first message, not only the gate's
-        short = short_topics([(t, p.get_subscription_count()) for t, p in self.pubs.items()
-                              if t not in topics.ROS_SYSTEM_TOPICS], self.opts['readers_per_topic'])
-        if not self.gate.is_open(count):
-            reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic)
-        elif short:
-            reason = f'waiting for {self.opts["readers_per_topic"]} reader(s) on {", ".join(short)}'
-            if time.monotonic() - (self.gate.opened_at or self.t_created) > PER_TOPIC_WAIT_S:   # never comes: said
-                self.status.set(State.FAULT, f'nothing played after {PER_TOPIC_WAIT_S:g} s: {reason}')
-                return False
-        else:
+        counts = [(t, p.get_subscription_count()) for t, p in self.pubs.items() if t not in topics.ROS_SYSTEM_TOPICS]
+        if self.gate.is_open(count, counts):
             return True
+        reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic, counts)
+        # the gate topic's readers may be waited for as long as the user likes; a missing reader on
+        # another topic (the recorder) is not coming: FAULT
+        if self.gate.opened_at is not None or self.gate.required == 0:
+            if time.monotonic() - (self.gate.opened_at or self.t_created) > GATE_TIMEOUT_S + self.gate.delay_s:
+                self.status.set(State.FAULT, f'nothing played after {GATE_TIMEOUT_S:g} s: {reason}')
+                return False
         self.status.set(State.IDLE, reason)
         return False
 

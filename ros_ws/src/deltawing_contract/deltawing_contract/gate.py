@@ -1,35 +1,48 @@
-"""The start gate of a source (gust generator, replay, plant): open once enough readers listen.
+"""The start gate of a source (gust generator, replay, plant, ingest): open once enough readers listen.
 
 A source that started before its readers would lose the start of its stream; so it publishes
-nothing until ``required`` readers are matched, then waits ``delay_s`` more (so a recorder matched
-on this topic also matches the topics downstream). Once open it stays open. ROS-free: the node
-passes its publisher's subscription count, the clock is injectable for tests.
+nothing until ``required`` readers are matched on its gate topic, then waits ``delay_s`` more, and
+(``per_topic``) until every other topic it publishes has that many readers too (the recorder, which
+reads every topic, matched on each). Once open it stays open. ROS-free: the node passes its
+publishers' subscription counts, the clock is injectable for tests.
 """
 import time
 
+#: A gate still shut this long while there is something to send: the node reports FAULT with the
+#: gate's reason (our choice: the launcher's readers match within seconds; a gate that never opens
+#: would hold everything, silently). Used by the ingest, the replay and the vibrometer's records.
+GATE_TIMEOUT_S = 30.0
+
 
 class StartGate:
-    def __init__(self, required: int = 0, delay_s: float = 0.0, clock=time.monotonic):
-        if required < 0 or not delay_s >= 0:
-            raise ValueError(f'start gate: need required >= 0 and delay_s >= 0, got {required}, {delay_s}')
-        self.required, self.delay_s, self.clock = int(required), float(delay_s), clock
+    def __init__(self, required: int = 0, delay_s: float = 0.0, per_topic: int = 0, clock=time.monotonic):
+        if required < 0 or not delay_s >= 0 or per_topic < 0:
+            raise ValueError(f'start gate: need required, per_topic >= 0 and delay_s >= 0, got {required}, '
+                             f'{per_topic}, {delay_s}')
+        self.required, self.delay_s, self.per_topic, self.clock = int(required), float(delay_s), int(per_topic), clock
         self.opened_at = None   # when enough readers were first matched
-        self._open = self.required == 0 and self.delay_s == 0
+        self._counted = self.required == 0 and self.delay_s == 0   # gate topic's readers and delay done
+        self._open = self._counted and self.per_topic == 0
 
-    def is_open(self, subscriber_count: int) -> bool:
+    def is_open(self, subscriber_count: int, topic_counts=()) -> bool:
+        """topic_counts: (topic, readers) of every topic the node publishes (per_topic's)."""
         if self._open:
             return True
-        if self.opened_at is None:
-            if subscriber_count < self.required:
-                return False
-            self.opened_at = self.clock()
-        self._open = self.clock() - self.opened_at >= self.delay_s
+        if not self._counted:
+            if self.opened_at is None:
+                if subscriber_count < self.required:
+                    return False
+                self.opened_at = self.clock()
+            self._counted = self.clock() - self.opened_at >= self.delay_s
+        self._open = self._counted and not short_topics(topic_counts, self.per_topic)
         return self._open
 
-    def waiting_reason(self, subscriber_count: int, topic: str) -> str:
-        if self.opened_at is None:
+    def waiting_reason(self, subscriber_count: int, topic: str, topic_counts=()) -> str:
+        if self.opened_at is None and not self._counted:
             return f'waiting for {self.required} subscribers on {topic} ({subscriber_count} now)'
-        return f'start delay {self.delay_s:g} s'
+        if not self._counted:
+            return f'start delay {self.delay_s:g} s'
+        return f'waiting for {self.per_topic} reader(s) on {", ".join(short_topics(topic_counts, self.per_topic))}'
 
 
 def short_topics(counts, required: int) -> list:

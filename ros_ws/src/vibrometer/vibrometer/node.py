@@ -32,7 +32,7 @@ from delta_wing_msgs.msg import ModeShapes, ScanPointResult, VibrometerRecord, W
 from delta_wing_msgs.srv import SetScan
 from delta_wing_msgs.msg import IngestStatus, RigStatus
 from deltawing_contract import qos, topics
-from deltawing_contract.gate import StartGate
+from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S
 from deltawing_contract.node import declare_parameters, main_of
 from deltawing_contract.reporter import StatusReporter
@@ -140,8 +140,8 @@ class VibrometerNode(Node):
             self.held_since = self.held_since or time.monotonic()
             why = (f'{len(self.held)} records held: '
                    f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name)}')
-            if time.monotonic() - self.held_since > HOLD_TIMEOUT_S:   # a reader that never comes: said
-                self.status.set(State.FAULT, f'for {HOLD_TIMEOUT_S:g} s, {why}')
+            if time.monotonic() - self.held_since > GATE_TIMEOUT_S:   # a reader that never comes: said
+                self.status.set(State.FAULT, f'for {GATE_TIMEOUT_S:g} s, {why}')
             else:
                 self.status.set(State.RUNNING, why)
             return
@@ -238,9 +238,6 @@ class VibrometerNode(Node):
         return self.instrument.next_sample_index / self.settings.sample_rate_hz, self.sequence - 1
 
 
-#: Records held this long for readers that do not come: FAULT (our choice, as the ingest's gate:
-#: the launcher's readers match within seconds).
-HOLD_TIMEOUT_S = 30.0
 MAX_BACKLOG = 4000   # messages held before the first measured record (~200 s of 0.05 s wing-state chunks)
 
 
