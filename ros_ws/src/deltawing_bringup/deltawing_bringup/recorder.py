@@ -2,8 +2,9 @@
 
 Like `ros2 bag record`: topics by name, --all, a regex, excludes; new topics are picked up as
 they appear, and the rig's own (deltawing_contract.topics.DATA_TOPICS) are subscribed at once with
-the contract's QoS, so a batch stream that starts between two discovery rounds is not missed. Each topic is subscribed with the reliability and durability its publishers offer
-(reliable + keep-all when they are reliable, so the recorder drops nothing it can keep up with),
+the contract's QoS, so a batch stream that starts between two discovery rounds is not missed. Each
+topic is subscribed with the reliability and durability its publishers offer (reliable + keep-all
+when they are reliable, so the recorder drops nothing it can keep up with),
 and the offered QoS profiles and type hash are stored in the bag. Log time = receive time and
 publish time = the publisher's send time (the middleware's message info); with --use-sim-time
 (batch runs) log time = the simulation clock (/clock) at receipt and publish time = receive time,
