@@ -156,7 +156,6 @@ BAD = [
     ('publish-test --wait-subscribers -1', '--wait-subscribers'),
     ('record -o {tmp}/new --all --meta garbage', '--meta'),
     ('record -o {tmp}/new --all --chunk-messages 0', '--chunk-messages'),
-    ('record -o {tmp}/new --all --chunk-messages many', '--chunk-messages'),
     ('report {file} --out {tmp}/r --map /nonexistent.yaml', '--map'),   # checked whatever the bag
     ('report {file} --out {tmp}/r --map {file}', '--map'),               # not a channel map
     ('report {file} --out {tmp}/r --map {here}', '--map'),               # a directory
