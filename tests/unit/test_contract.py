@@ -7,7 +7,7 @@ import pytest
 from delta_wing_msgs.msg import RigStatus, VibrometerRecord
 
 from deltawing_contract import parameters, stamps, topics
-from deltawing_contract.gate import StartGate
+from deltawing_contract.gate import NAMES_PERIOD_S, StartGate
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.limits import BOX_LENGTH_M, MAX_AIRSPEED_MPS, airspeed_error
 from deltawing_contract.parameters import ParameterError, check
@@ -187,3 +187,29 @@ def test_the_gate_also_waits_for_a_reader_on_every_topic():
     assert gate.waiting_reason(1, '/gust', counts) == 'waiting for 1 reader(s) on /tunnel/channels'
     assert gate.is_open(1, [('/gust', 1), ('/tunnel/channels', 1)]) and gate.is_open(0, counts)
     assert not StartGate(per_topic=1).is_open(0, [('/gust', 0)]) and StartGate(per_topic=1).is_open(0, [('/gust', 1)])
+
+
+def test_the_gate_waits_for_its_named_readers_on_every_stream():
+    """Reference: the rule by hand (stop 21's CI failure: a flutter-margin run's /gust gate counted 2
+    readers, plant and flutter monitor, before the recorder matched; 144 chunks were not recorded).
+    required 2 met by other readers: still shut until 'recorder' reads /gust, the reason says so; the
+    names are asked for only while the gate waits on them, at most every NAMES_PERIOD_S (a graph
+    query); then it stays open."""
+    asked, now = [], [0.0]
+
+    def readers(names):
+        def query():
+            asked.append(1)
+            return [('/gust', frozenset(names))]
+        return query
+    gate = StartGate(2, 0.0, readers=['recorder'], clock=lambda: now[0])
+    assert not gate.is_open(1, (), readers({'delta_wing_sim'})) and not asked   # the count first
+    assert not gate.is_open(2, (), readers({'delta_wing_sim', 'flutter_monitor'})) and len(asked) == 1
+    assert gate.waiting_reason(2, '/gust', (), readers({'flutter_monitor'})) == 'waiting for recorder on /gust'
+    assert not gate.is_open(2, (), readers({'delta_wing_sim', 'recorder'})) and len(asked) == 1   # not yet asked
+    now[0] = NAMES_PERIOD_S
+    assert gate.is_open(2, (), readers({'delta_wing_sim', 'recorder'})) and len(asked) == 2
+    asked.clear()
+    assert gate.is_open(0, (), readers(set())) and not asked
+    assert not StartGate(readers=['recorder']).is_open(0, [], [('/wing_state', frozenset())])
+    assert StartGate().is_open(0, [], [('/wing_state', frozenset())])   # no names: the count alone

@@ -23,6 +23,7 @@ import numpy as np
 from delta_wing_msgs.msg import GustChunk, ModeShapes, PlantProgress, RigStatus, WingStateChunk
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
+from deltawing_contract.node import stream_readers
 from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
@@ -62,7 +63,7 @@ class FollowMode:
         self.compute_s = self.publish_s = 0.0   # thread CPU of the follower and of publishing [s]
         self.t_first_s = None                   # stream time of the first measured sample
         self.warn_until, self.warn_reason = 0.0, ''
-        self.gate = StartGate(p['start_after_subscribers'])
+        self.gate = StartGate(p['start_after_subscribers'], readers=p['wait_for_readers'])
         node.create_subscription(GustChunk, topics.GUST.name, self.on_gust, qos.subscription(topics.GUST))
         for name in SOURCES:
             st = topics.status_topic(name)
@@ -118,7 +119,8 @@ class FollowMode:
         f = self.follower
         if f.diverged:
             return
-        if not self.gate.is_open(self.pub_state.get_subscription_count()):
+        if not self.gate.is_open(self.pub_state.get_subscription_count(), (),
+                                 lambda: stream_readers(self.node, [self.pub_state.topic_name])):
             return
         got = False
         while self.inbox:

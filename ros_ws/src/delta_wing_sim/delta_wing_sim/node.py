@@ -31,7 +31,7 @@ from delta_wing_msgs.srv import SetAirspeed
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS, airspeed_error
-from deltawing_contract.node import declare_parameters, main_of
+from deltawing_contract.node import declare_parameters, main_of, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -138,7 +138,7 @@ class PlantNode(Node):
         self.status = StatusReporter(self, lambda: (self.sim_time_s, self.sequence - 1), reason='waiting for gust',
                                      log=True)
         self.create_timer(0.25, self.check_stall)
-        self.gate = StartGate(p['start_after_subscribers'])
+        self.gate = StartGate(p['start_after_subscribers'], readers=p['wait_for_readers'])
         self.end_seen = False
         self.create_timer(0.05, self.process)
         self.publish_mode_shapes()
@@ -168,7 +168,8 @@ class PlantNode(Node):
         readers (vibrometer, recorder) listen on /wing_state, so none of them misses the start."""
         if self.status.state == State.DIVERGED or self.lock.waiting == 0:
             return
-        if not self.gate.is_open(self.pub_state.get_subscription_count()):
+        if not self.gate.is_open(self.pub_state.get_subscription_count(), (),
+                                 lambda: stream_readers(self, [self.pub_state.topic_name])):
             return
         while (piece := self.lock.take()) is not None:
             self.advance(piece)

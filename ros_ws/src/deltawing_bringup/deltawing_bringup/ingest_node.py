@@ -26,7 +26,7 @@ from deltawing_contract import qos, topics
 from deltawing_contract.limits import ACK_TIMEOUT_S, SHM_SEGMENT_BYTES
 from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.interfaces import message_class
-from deltawing_contract.node import declare_parameters, run_node
+from deltawing_contract.node import declare_parameters, run_node, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import split
 from deltawing_contract.status import State
@@ -137,7 +137,8 @@ class IngestNode(Node):
         self.t_start, self.t_last_data, self.ended = time.monotonic(), None, False
         # the start gate: publish nothing before the launcher's readers (recorder, dashboard) listen
         # per topic: the recorder on /tunnel/channels too (the dashboard does not read it)
-        self.gate = StartGate(p['start_after_subscribers'], p['start_delay_s'], p['readers_per_topic'])
+        self.gate = StartGate(p['start_after_subscribers'], p['start_delay_s'], p['readers_per_topic'],
+                              p['wait_for_readers'])
         self.held = []   # blocks taken while the gate was closed
         self.bad_frames = 0
         self.create_timer(0.01, self.step)
@@ -211,11 +212,14 @@ class IngestNode(Node):
         self._health(now)
 
     def _gate_open(self):
-        return self.gate.is_open(self._readers(), self._topic_readers())
+        return self.gate.is_open(self._readers(), self._topic_readers(), self._named_readers)
 
     def _gate_reason(self):
         return self.gate.waiting_reason(self._readers(), f'{topics.GUST.name} and {topics.VIBROMETER_RECORDS.name}',
-                                        self._topic_readers())
+                                        self._topic_readers(), self._named_readers)
+
+    def _named_readers(self):
+        return stream_readers(self, [p.topic_name for p in (self.pub_gust, self.pub_rec, self.pub_chan)])
 
     def _topic_readers(self):
         return [(p.topic_name, p.get_subscription_count()) for p in (self.pub_gust, self.pub_rec, self.pub_chan)]

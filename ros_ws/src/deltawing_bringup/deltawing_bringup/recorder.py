@@ -35,7 +35,7 @@ from .bag.writer import CHUNK_MESSAGES, CHUNK_SIZE, BagWriter
 DEFAULT_EXCLUDES = topics.ROS_SYSTEM_TOPICS
 CLOCK_TOPIC = topics.CLOCK.name
 #: The contract's streams (keep-all readers: nothing may be dropped): audited for lost messages.
-STREAMS = frozenset(t.name for t in topics.DATA_TOPICS if t.keep_all_readers)
+STREAMS = topics.STREAM_NAMES
 
 
 def clock_ns(cdr: bytes) -> int:

@@ -11,7 +11,7 @@ import time
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.interfaces import message_class
-from deltawing_contract.node import declare_parameters
+from deltawing_contract.node import declare_parameters, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import NS_PER_S, stamp_ns
 from deltawing_contract.status import State
@@ -54,7 +54,8 @@ class ReplayNode(Node):
         if self.pub_clock is not None:
             self.create_timer(1.0 / o['clock_rate_hz'], self._publish_clock)
         # per topic: the recorder reads every topic, matched on each before the first message
-        self.gate = StartGate(o['start_after_subscribers'], o['start_delay_s'], o['readers_per_topic'])
+        self.gate = StartGate(o['start_after_subscribers'], o['start_delay_s'], o['readers_per_topic'],
+                              o['wait_for_readers'])
         self.t_created = time.monotonic()   # the per-topic wait's start when the gate is open at once
         self.index, self.published, self.loops = 0, 0, 0
         self.paused, self._pause_t = False, None
@@ -95,9 +96,10 @@ class ReplayNode(Node):
         pub = self.pubs.get(gate_topic) or next(iter(self.pubs.values()), None)
         count = pub.get_subscription_count() if pub is not None else 0
         counts = [(t, p.get_subscription_count()) for t, p in self.pubs.items() if t not in topics.ROS_SYSTEM_TOPICS]
-        if self.gate.is_open(count, counts):
+        named = lambda: stream_readers(self, list(self.pubs))   # noqa: E731
+        if self.gate.is_open(count, counts, named):
             return True
-        reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic, counts)
+        reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic, counts, named)
         # the gate topic's readers may be waited for as long as the user likes; a missing reader on
         # another topic (the recorder) is not coming: FAULT
         if self.gate.opened_at is not None or self.gate.required == 0:

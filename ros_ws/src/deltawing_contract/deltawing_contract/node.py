@@ -9,6 +9,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 
 from .lifetime import die_with_parent
 from .parameters import ParameterError, check, table
+from .topics import STREAM_NAMES
 
 
 def declare_parameters(node, name: str = None) -> dict:
@@ -27,6 +28,13 @@ def declare_parameters(node, name: str = None) -> dict:
     unknown = sorted(given - set(specs) - {'use_sim_time', 'start_type_description_service'})
     values.update({k: None for k in unknown})
     return check(name, values)
+
+
+def stream_readers(node, topic_names) -> list:
+    """(topic, names of the nodes subscribed to it) for each of these that is a contract stream
+    (topics.STREAM_NAMES): what a start gate with named readers checks (gate.StartGate.readers)."""
+    return [(t, frozenset(i.node_name for i in node.get_subscriptions_info_by_topic(t)))
+            for t in topic_names if t in STREAM_NAMES]
 
 
 def run_node(node_class, args=None, prog=None) -> int:

@@ -117,6 +117,11 @@ _GATE = (
 _READERS_PER_TOPIC = _count('readers_per_topic', 0, 'start gate: also wait until every topic this node publishes '
                                                     'has this many readers (the launcher: 1 with the recorder)', 64)
 
+#: Sources of streams: the nodes (by name) that must read each of them before anything goes out.
+_READERS_NAMED = Param('wait_for_readers', 'str[]', None, "start gate: also wait until these nodes (by node name) "
+                                                        "read every stream this node publishes (the launcher: "
+                                                        "['recorder'] when it records; default: none)", max_items=64)
+
 NODES = {
     'delta_wing_sim': (
         _speed('airspeed_mps', 20.0, 'tunnel airspeed U'),
@@ -131,6 +136,7 @@ NODES = {
               min=-1.0, max=1.0),
         _time('stall_timeout_s', 2.0, "no gust chunk for this long while running: FAULT 'waiting for gust'; 0 = never"),
         _GATE[0],
+        _READERS_NAMED,
         Param('damping_ratio', 'float', None, 'modal damping ratio of every mode (plant.yaml plant.damping_ratio, '
                                               'else structure.yaml damping_ratio)',
               min=0.0, max=1.0),
@@ -158,6 +164,7 @@ NODES = {
         Param('pacing', 'str', 'batch', 'batch (as fast as the plant) or live (wall clock)', choices=('batch', 'live')),
         _time('duration_s', 0.0, 'length of the stream; 0 = endless'),
         *_GATE,
+        _READERS_NAMED,
         Param('hold_at_s', 'float[]', None, 'batch timeline: stream times where the stream holds', 's', min=0.0,
               max_items=10_000),
         _speed('max_airspeed_mps', MAX_AIRSPEED_MPS, 'largest airspeed a run-time change may set'),
@@ -181,6 +188,7 @@ NODES = {
                                                '/vibrometer/records instead of its own scan'),
         _count('records_after_subscribers', 0, 'records gate: hold the records until this many readers listen '
                                                'on /vibrometer/records (the launcher counts recorder, dashboard, twin)', 64),
+        _READERS_NAMED,
     ),
     'replay': (
         Param('bag', 'str', '', 'bag directory or .mcap file to replay'),
@@ -193,6 +201,7 @@ NODES = {
         *_GATE,
         Param('gate_topic', 'str', '/wing_state', 'the topic whose readers the start gate counts'),
         _READERS_PER_TOPIC,
+        _READERS_NAMED,
         Param('exit_at_end', 'bool', False, 'exit when the bag has been played'),
     ),
     'ingest': (
@@ -204,6 +213,7 @@ NODES = {
         _time('idle_end_s', 1.0, 'no new data for this long after data: the stream ended (flush, IDLE)'),
         *_GATE,
         _READERS_PER_TOPIC,
+        _READERS_NAMED,
     ),
     'daq_sim': (
         Param('map', 'str', '', 'the channel map of the channels to emulate (docs/tunnel.md); required'),

@@ -93,3 +93,6 @@ SET_SCAN = ('delta_wing_msgs/srv/SetScan', '/vibrometer/set_scan')
 DATA_TOPICS = (GUST, WING_STATE, MODE_SHAPES, PLANT_PROGRESS, CLOCK, VIBROMETER_RECORDS, VIBROMETER_RESULTS,
                TUNNEL_CHANNELS, INGEST_STATS, MODEL_WING_STATE, MODEL_MODE_SHAPES, MODEL_RECORDS, TWIN_RESIDUALS,
                FLUTTER_MARGIN)
+#: The streams among them (keep-all readers: nothing may be dropped); the recorder audits them and
+#: a source's start gate waits for its named readers on them.
+STREAM_NAMES = frozenset(t.name for t in DATA_TOPICS if t.keep_all_readers)

@@ -58,9 +58,10 @@ class FlowControl:
         return True, f'released the hold at t = {t:g} s'
 
     # --- the decision --------------------------------------------------------------------------
-    def next_chunk(self, readers: int, plant_present: bool):
-        """The next chunk to publish now (a GustStream chunk dict), or None (and why in .waiting)."""
-        if self.stream.finished or not self._may_publish(readers, plant_present):
+    def next_chunk(self, readers: int, plant_present: bool, topic_readers=()):
+        """The next chunk to publish now (a GustStream chunk dict), or None (and why in .waiting).
+        readers: matched /gust readers; topic_readers: the gate's named-reader check (StartGate.is_open)."""
+        if self.stream.finished or not self._may_publish(readers, plant_present, topic_readers):
             return None
         limit = self._samples_before_hold()
         if limit == 0:
@@ -73,8 +74,8 @@ class FlowControl:
     def hold_time_s(self):
         return self.holds[0] if self.holding else None
 
-    def _gate_open(self, readers):
-        if not self.gate.is_open(readers):
+    def _gate_open(self, readers, topic_readers=()):
+        if not self.gate.is_open(readers, (), topic_readers):
             return False
         self.t_gate = self.t_gate if self.t_gate is not None else self.clock()
         return True
@@ -85,8 +86,8 @@ class FlowControl:
         waited = self.clock() - self.t_gate   # the gate is open: the plant's /gust reader is matched
         return waited >= (self.resume_wait_s if plant_present else NO_PLANT_WAIT_S)
 
-    def _may_publish(self, readers, plant_present):
-        if not self._gate_open(readers) or not self._resume_ready(plant_present):
+    def _may_publish(self, readers, plant_present, topic_readers=()):
+        if not self._gate_open(readers, topic_readers) or not self._resume_ready(plant_present):
             return False
         if self.pacing == 'live':
             t_next = self.stream.time_of(self.stream.next_index)

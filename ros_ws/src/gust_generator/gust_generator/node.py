@@ -23,7 +23,7 @@ from delta_wing_msgs.srv import SetAirspeed, SetGust
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S, airspeed_error
-from deltawing_contract.node import declare_parameters, main_of
+from deltawing_contract.node import declare_parameters, main_of, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import split
 from deltawing_contract.status import State
@@ -50,7 +50,8 @@ class GustGeneratorNode(Node):
         self.pacing = p['pacing']
         self.stream = GustStream(config, self.airspeed / self.box_length_m, p['chunk_size'], p['duration_s'] or None)
         self.flow = FlowControl(self.stream, self.pacing, p['window_samples'],
-                                StartGate(p['start_after_subscribers'], p['start_delay_s']), p['hold_at_s'] or [],
+                                StartGate(p['start_after_subscribers'], p['start_delay_s'], readers=p['wait_for_readers']),
+                                p['hold_at_s'] or [],
                                 p['resume_from_progress'], p['resume_wait_s'])
         self.reason = self._describe()
         window = p['window_samples']
@@ -96,7 +97,7 @@ class GustGeneratorNode(Node):
         plant = self.count_publishers(topics.PLANT_PROGRESS.name) > 0
         was_holding = self.flow.holding
         for _ in range(256):
-            chunk = self.flow.next_chunk(self.pub.get_subscription_count(), plant)
+            chunk = self.flow.next_chunk(self.pub.get_subscription_count(), plant, self._gust_readers)
             if chunk is None:
                 break
             self.publish_chunk(chunk)
@@ -107,6 +108,9 @@ class GustGeneratorNode(Node):
             self.get_logger().info(f'holding at t = {self.flow.hold_time_s:g} s (sample {self.stream.next_index}) '
                                    'for the timeline')
             self.publish_status()
+
+    def _gust_readers(self):
+        return stream_readers(self, [topics.GUST.name])
 
     def flush(self):
         """At the end of the stream: wait until every reader (plant, recorder) has acknowledged every
@@ -207,6 +211,10 @@ class GustGeneratorNode(Node):
             changed = self.status.set(State.IDLE, 'stream ended')
         elif self.flow.holding:
             changed = self.status.set(State.HOLDING, f'holding at t = {self.flow.hold_time_s:g} s for the timeline')
+        elif not self.flow.started and not self.flow.gate.is_open(n := self.pub.get_subscription_count(), (),
+                                                                  self._gust_readers):
+            why = self.flow.gate.waiting_reason(n, topics.GUST.name, (), self._gust_readers)
+            changed = self.status.set(State.RUNNING, f'{self.reason}; start gate: {why}')
         else:
             changed = self.status.set(State.SWEEPING if 'sweep' in self.stream.mode else State.RUNNING, self.reason)
         if not changed:

@@ -34,7 +34,7 @@ from delta_wing_msgs.msg import IngestStatus, RigStatus
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S
-from deltawing_contract.node import declare_parameters, main_of
+from deltawing_contract.node import declare_parameters, main_of, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -95,7 +95,7 @@ class VibrometerNode(Node):
         self.create_subscription(WingStateChunk, t.WING_STATE.name, self.on_state, qos.subscription(t.WING_STATE))
         self.create_service(SetScan, t.SET_SCAN[1], self.on_set_scan)
         # records wait until their readers (recorder, dashboard, twin) are matched: none is lost
-        self.records_gate = StartGate(p['records_after_subscribers'])
+        self.records_gate = StartGate(p['records_after_subscribers'], readers=p['wait_for_readers'])
         self.held, self.held_since = [], None
         self.create_timer(0.1, lambda: self.held and self._release_held())
         self.status = StatusReporter(self, self._progress, reason='waiting for mode shapes')
@@ -136,10 +136,11 @@ class VibrometerNode(Node):
         if self.instrument is None:
             return
         n = self.pub_rec.get_subscription_count()
-        if self.held and not self.records_gate.is_open(n):
+        named = lambda: stream_readers(self, [self.pub_rec.topic_name])   # noqa: E731
+        if self.held and not self.records_gate.is_open(n, (), named):
             self.held_since = self.held_since or time.monotonic()
             why = (f'{len(self.held)} records held: '
-                   f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name)}')
+                   f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name, (), named)}')
             if time.monotonic() - self.held_since > GATE_TIMEOUT_S:   # a reader that never comes: said
                 self.status.set(State.FAULT, f'for {GATE_TIMEOUT_S:g} s, {why}')
             else:

@@ -48,6 +48,44 @@ def say(msg):
     print(f'[launch] {msg}', flush=True)
 
 
+def start_gate(spec, nodes, record: bool, holds=()) -> dict | None:
+    """The start-gate parameters the launcher gives a source node: nothing goes out before its
+    readers in this scenario listen (counted), and, when recording, before the recorder reads each
+    of its streams (named: a count can be met by other readers first). None: the node has no gate."""
+    names = {n.name for n in nodes}
+    rec, bridge = int(record), int('rerun_bridge' in names)   # the dashboard reads /gust and /wing_state too
+    named = {'wait_for_readers': ['recorder']} if record else {}
+    if spec.module == 'gust_generator.node':
+        # /gust's readers: every plant (the twin's follower too), the flutter monitor, recorder, dashboard
+        plants = sum(1 for n in nodes if n.module == 'delta_wing_sim.node')
+        gate = {'start_after_subscribers': plants + int('flutter_monitor' in names) + rec + bridge,
+                'start_delay_s': 1.5 if record else 0.0, **named}
+        if holds:   # batch: the stream waits at each timeline time (supervisor.py)
+            gate['hold_at_s'] = list(holds)
+        return gate
+    if spec.module == 'deltawing_bringup.replay':
+        # a replayed bag in place of the plant: play when the vibrometer and recorder listen
+        return {'start_after_subscribers': int('vibrometer' in names) + rec + bridge,
+                'start_delay_s': 1.5 if record else 0.0, 'readers_per_topic': rec, **named}
+    if spec.module == 'deltawing_bringup.ingest_node':
+        # tunnel data out only when the recorder (and dashboard) listen on /gust
+        return {'start_after_subscribers': rec + bridge, 'start_delay_s': 1.0 if record else 0.0,
+                'readers_per_topic': rec, **named}
+    if spec.module == 'deltawing_bringup.daq_sim':
+        # the emulated DAQ sends when the ingest is up (and the recorder has matched its topics)
+        return {'start_after_subscribers': int('ingest' in names or record),
+                'start_delay_s': 1.5 if record else 0.5, 'gate_node': 'ingest' if 'ingest' in names else ''}
+    if spec.module == 'delta_wing_sim.node':
+        # step only when the vibrometer and the recorder listen on /wing_state
+        return {'start_after_subscribers': int('vibrometer' in names) + rec + bridge, **named}
+    if spec.module == 'vibrometer.node' and not spec.parameters.get('follow_records'):
+        # the records wait for their readers: recorder, dashboard, twin nodes, model vibrometers
+        followers = sum(1 for n in nodes if n.module == 'vibrometer.node' and n.parameters.get('follow_records'))
+        twin = int('twin_residuals' in names) + int('flutter_monitor' in names)
+        return {'records_after_subscribers': rec + bridge + twin + followers, **named}
+    return None
+
+
 class NodeProcess:
     def __init__(self, spec, env, workdir, live, gate=None):
         self.spec = spec
@@ -170,37 +208,8 @@ class Launcher:
             f'{"live" if self.live else "batch"} pacing, logs in {self.workdir}')
         if self.record:
             self._start_recorder()
-        names = {n.name for n in self.scenario.nodes}
-        bridge = int('rerun_bridge' in names)   # the dashboard reads /gust and /wing_state too
         for spec in self.scenario.nodes:
-            gate = None
-            if spec.module == 'gust_generator.node':
-                # open the gust only when the plant and the recorder listen: nothing is lost
-                readers = int('delta_wing_sim' in names) + int(bool(self.record)) + bridge
-                gate = {'start_after_subscribers': readers, 'start_delay_s': 1.5 if self.record else 0.0}
-                if self.holds:   # batch: the stream waits at each timeline time (supervisor.py)
-                    gate['hold_at_s'] = self.holds
-            elif spec.module == 'deltawing_bringup.replay':
-                # a replayed bag in place of the plant: play when the vibrometer and recorder listen
-                gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge,
-                        'start_delay_s': 1.5 if self.record else 0.0, 'readers_per_topic': int(bool(self.record))}
-            elif spec.module == 'deltawing_bringup.ingest_node':
-                # tunnel data out only when the recorder (and dashboard) listen on /gust
-                gate = {'start_after_subscribers': int(bool(self.record)) + bridge,
-                        'start_delay_s': 1.0 if self.record else 0.0, 'readers_per_topic': int(bool(self.record))}
-            elif spec.module == 'deltawing_bringup.daq_sim':
-                # the emulated DAQ sends when the ingest is up (and the recorder has matched its topics)
-                gate = {'start_after_subscribers': int('ingest' in names or bool(self.record)),
-                        'start_delay_s': 1.5 if self.record else 0.5, 'gate_node': 'ingest' if 'ingest' in names else ''}
-            elif spec.module == 'delta_wing_sim.node':
-                # step only when the vibrometer and the recorder listen on /wing_state
-                gate = {'start_after_subscribers': int('vibrometer' in names) + int(bool(self.record)) + bridge}
-            elif spec.module == 'vibrometer.node' and not spec.parameters.get('follow_records'):
-                # the records wait for their readers: recorder, dashboard, twin nodes, model vibrometers
-                followers = sum(1 for n in self.scenario.nodes
-                                if n.module == 'vibrometer.node' and n.parameters.get('follow_records'))
-                twin = int('twin_residuals' in names) + int('flutter_monitor' in names)
-                gate = {'records_after_subscribers': int(bool(self.record)) + bridge + twin + followers}
+            gate = start_gate(spec, self.scenario.nodes, bool(self.record), self.holds)
             self.nodes.append(NodeProcess(spec, self.env, self.workdir, self.live, gate))
             say(f'started {spec.name} (pid {self.nodes[-1].proc.pid})')
             if spec.name == 'rerun_bridge' and spec.parameters.get('serve'):
