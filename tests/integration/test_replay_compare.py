@@ -9,6 +9,7 @@ import csv
 import os
 import subprocess
 import textwrap
+import threading
 import time
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from rosbags.highlevel import AnyReader
 from deltawing_bringup import cli
 from deltawing_bringup.bag.contents import load
 from deltawing_bringup.compare import compare
+from deltawing_contract.status import State
 
 from rigtest.procs import start, stop
 from rigtest.rig import TOP, rig
@@ -103,7 +105,8 @@ def test_replay_offset_latched_pause_resume_and_clock(source_bag, tmp_path, ros_
     (latched, at the start of the bag, before the offset) still arrive; every wing-state chunk
     is one the source has at or after the offset (reference: the source's log times); /clock
     stays inside the replayed part of the bag; while paused (~/pause .. ~/resume, 3 s) nothing
-    is published (1 s allowed for messages in flight), and playback goes on after ~/resume."""
+    is published (1 s allowed for messages in flight), and playback goes on after ~/resume (the test
+    follows the replay's /replay/status: pause once it plays, stop once it plays on after resume)."""
     topics = ['/mode_shapes', '/wing_state']
     src = load(source_bag, topics)
     offset = 0.5 * (src.end_ns - src.start_ns) * 1e-9
@@ -111,21 +114,42 @@ def test_replay_offset_latched_pause_resume_and_clock(source_bag, tmp_path, ros_
     after = {m.first_step_index for t, m in _read(source_bag, '/wing_state') if t >= t_off}
     bag = tmp_path / 'replayed'
     rec = rig(['record', *topics, '/clock', '-o', str(bag)], ros_env)
+    # the replay's own status (state, messages published) from another process: the test pauses once
+    # it plays and stops once it plays again after the resume, however slow discovery is here
+    watch = start([os.path.join(PEERS, 'status_watch.py'), '/replay/status', '120'], ros_env)
+    latest = {'state': -1, 'n': 0}
+
+    def follow():
+        for ln in watch.stdout:
+            state, n, _ = ln.split(' ', 2)
+            latest.update(state=int(state), n=int(n))
+    threading.Thread(target=follow, daemon=True).start()
+
+    def played(more_than, timeout):
+        """Wait until the replay plays and has published more than more_than messages; True if so."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if latest['state'] == State.RUNNING and latest['n'] > more_than:
+                return True
+            time.sleep(0.1)
+        return False
     rep = rig(['replay', source_bag, '--topics', *topics, '--start-offset', f'{offset:.6f}', '--loop',
                '--clock', '--rate', '1.0', '--wait-for-subscribers', '1'], ros_env)
     try:
-        # two processes start and discover each other (seconds on a loaded machine), then the
-        # replay plays the half of the bag after the offset (5 s: the bag is in simulation time)
-        time.sleep(6.0)
+        # mode shapes and a few wing-state chunks (0.33 s apart) out
+        assert played(4, timeout=60.0), f'the replay did not play within 60 s: {latest}'
         assert _call('/replay/pause', ros_env) == 'paused'
         t_pause = time.time_ns()
         time.sleep(3.0)
         t_resume = time.time_ns()
         assert _call('/replay/resume', ros_env) == 'playing'
-        time.sleep(2.0)
+        n_paused = latest['n']   # its status comes every 0.5 s: the count while paused
+        assert played(n_paused + 2, timeout=30.0), f'the replay did not play on after ~/resume: {latest}'
+        time.sleep(0.5)   # the last ones in flight to the recorder
     finally:
         code, out, err = stop(rep)
         rcode, rout, rerr = stop(rec, timeout=30)
+        stop(watch)
     assert code == 0 and 'Traceback' not in err, err
     assert rcode == 0, rerr
     shapes, wing, clock = _read(str(bag), '/mode_shapes'), _read(str(bag), '/wing_state'), _read(str(bag), '/clock')
