@@ -113,13 +113,13 @@ class ReplayNode(Node):
         """Publish what is due; seconds until the next item (None when playback ended)."""
         if self.finished:
             return None
+        if self.paused:   # before the first message too: playback time 0 is when it first plays
+            return 0.05
         if self.t_start is None:
             if not self._gate_open():
                 return 0.05
             self.t_start = time.monotonic()
             self.status.set(State.RUNNING, 'playing')
-        if self.paused:
-            return 0.05
         elapsed = (time.monotonic() - self.t_start) * self.rate
         while self.index < len(self.items) and self.items[self.index].due_s <= elapsed:
             it = self.items[self.index]
