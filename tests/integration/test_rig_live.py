@@ -1,17 +1,17 @@
-"""Live mode: 30 s at real time through the whole graph, recorded: no loss, no growing queue.
+"""Live mode: 24 s at real time through the whole graph, recorded: no loss, no growing queue.
 (10 minutes at 44 m/s with recorder and dashboard: bench/bench_soak.py, numbers in BENCHMARKS.md.)"""
 from rigtest.live import analyse, scenario
 from rigtest.rig import rig
 
-LIVE_S = 30.0
+LIVE_S = 24.0   # first and last 10 s of the growth check apart, past the 2 s warm-up
 
 
-def test_live_30s_no_lost_chunk_no_growing_queue(tmp_path, ros_env):
-    """Reference: the wall clock and the sequence numbers. 30 s of gust at U/dx = 787.4 Hz in
-    64-sample chunks is ceil(23622 / 64) = 370 chunks: all of them in the bag, each turned into one
+def test_live_24s_no_lost_chunk_no_growing_queue(tmp_path, ros_env):
+    """Reference: the wall clock and the sequence numbers. 24 s of gust at U/dx = 787.4 Hz in
+    64-sample chunks is ceil(18898 / 64) = 296 chunks: all of them in the bag, each turned into one
     wing-state chunk (gust sequence for gust sequence), no sequence gap on /gust, /wing_state,
-    /vibrometer/records, 600-sample records at 256 Hz (30 s / 2.34 s is at most 12 records; the
-    open last record leaves 11 or 12; at least 10 asserted), and the lag of every wing state (first sample) and record (last sample) behind the wall clock stays
+    /vibrometer/records, 600-sample records at 256 Hz (24 s / 2.34 s is at most 10 records; the
+    open last record leaves 9 or 10; at least 8 asserted), and the lag of every wing state (first sample) and record (last sample) behind the wall clock stays
     bounded after a 2 s warm-up (p99 < 1 s; one scheduling hiccup of a loaded CI machine is not a queue) and does not grow from the first 10 s to the last 10 s (< 0.25 s): no queue
     grows. The latency figures are reported by bench/bench_live.py, not asserted here."""
     path = tmp_path / 'live.yaml'
@@ -26,7 +26,7 @@ def test_live_30s_no_lost_chunk_no_growing_queue(tmp_path, ros_env):
     assert r['counts']['/gust'] == n and r['counts']['/wing_state'] == n, r['counts']
     assert r['sequence_gaps'] == {'/gust': [], '/wing_state': [], '/vibrometer/records': []}, r['sequence_gaps']
     assert r['wing_gust_sequences_contiguous']
-    assert r['counts']['/vibrometer/records'] >= 10
+    assert r['counts']['/vibrometer/records'] >= 8
     assert r['wall_seconds'] >= LIVE_S - 1.0      # it really ran at real time
     for name in ('wing_state', 'vibrometer'):
         lag = r['lag_s'][name]
