@@ -7,6 +7,7 @@ or compares through `rig compare` against the source.
 """
 import csv
 import os
+import signal
 import subprocess
 import textwrap
 import threading
@@ -117,13 +118,17 @@ def test_replay_offset_latched_pause_resume_and_clock(source_bag, tmp_path, ros_
     # the replay's own status (state, messages published) from another process: the test pauses once
     # it plays and stops once it plays again after the resume, however slow discovery is here
     watch = start([os.path.join(PEERS, 'status_watch.py'), '/replay/status', '120'], ros_env)
-    latest = {'state': -1, 'n': 0}
+    latest = {'state': -1, 'n': 0, 'odd': []}
 
-    def follow():
+    def follow():   # the only reader of the watcher's stdout (stopped below without communicate)
         for ln in watch.stdout:
-            state, n, _ = ln.split(' ', 2)
-            latest.update(state=int(state), n=int(n))
-    threading.Thread(target=follow, daemon=True).start()
+            try:
+                state, n, _ = ln.split(' ', 2)
+                latest.update(state=int(state), n=int(n))
+            except ValueError:
+                latest['odd'].append(ln)
+    follower = threading.Thread(target=follow, daemon=True)
+    follower.start()
 
     def played(more_than, timeout):
         """Wait until the replay plays and has published more than more_than messages; True if so."""
@@ -149,7 +154,12 @@ def test_replay_offset_latched_pause_resume_and_clock(source_bag, tmp_path, ros_
     finally:
         code, out, err = stop(rep)
         rcode, rout, rerr = stop(rec, timeout=30)
-        stop(watch)
+        os.killpg(watch.pid, signal.SIGINT)
+        try:
+            watch.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(watch.pid, signal.SIGKILL)
+        follower.join(timeout=5)
     assert code == 0 and 'Traceback' not in err, err
     assert rcode == 0, rerr
     shapes, wing, clock = _read(str(bag), '/mode_shapes'), _read(str(bag), '/wing_state'), _read(str(bag), '/clock')

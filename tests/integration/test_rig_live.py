@@ -3,7 +3,7 @@
 from rigtest.live import analyse, scenario
 from rigtest.rig import rig
 
-LIVE_S = 24.0   # first and last 10 s of the growth check apart, past the 2 s warm-up
+LIVE_S = 24.0   # the growth check's windows: 2-12 s (after the warm-up) and 14-24 s
 
 
 def test_live_24s_no_lost_chunk_no_growing_queue(tmp_path, ros_env):

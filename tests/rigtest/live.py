@@ -100,10 +100,12 @@ def analyse(bag):
     plant_lat = [lt - g_by_seq[w.gust_sequence] for lt, w in wing if w.gust_sequence in g_by_seq]
 
     def growth(t, lg, span=10.0):
-        """Mean lag over the last `span` s minus over the first `span` s of simulation time."""
+        """Mean lag over the last `span` s minus over the first `span` s after the warm-up, of
+        simulation time (the start-up catch-up in the early window would hide a growing queue)."""
         if len(t) < 4:
             return float('nan')
-        early, late = lg[t <= t[0] + span], lg[t >= t[-1] - span]
+        t0 = min(t[0] + WARMUP_S, t[-1] - span)
+        early, late = lg[(t >= t0) & (t <= t0 + span)], lg[t >= t[-1] - span]
         return float(late.mean() - early.mean())
 
     return {

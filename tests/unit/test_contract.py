@@ -205,11 +205,61 @@ def test_the_gate_waits_for_its_named_readers_on_every_stream():
     gate = StartGate(2, 0.0, readers=['recorder'], clock=lambda: now[0])
     assert not gate.is_open(1, (), readers({'delta_wing_sim'})) and not asked   # the count first
     assert not gate.is_open(2, (), readers({'delta_wing_sim', 'flutter_monitor'})) and len(asked) == 1
-    assert gate.waiting_reason(2, '/gust', (), readers({'flutter_monitor'})) == 'waiting for recorder on /gust'
-    assert not gate.is_open(2, (), readers({'delta_wing_sim', 'recorder'})) and len(asked) == 1   # not yet asked
+    # within NAMES_PERIOD_S the names asked last stand (these callables are not called)
+    assert gate.waiting_reason(2, '/gust', (), readers({'recorder'})) == 'waiting for recorder on /gust'
+    assert not gate.is_open(2, (), readers({'delta_wing_sim', 'recorder'})) and len(asked) == 1
     now[0] = NAMES_PERIOD_S
     assert gate.is_open(2, (), readers({'delta_wing_sim', 'recorder'})) and len(asked) == 2
     asked.clear()
     assert gate.is_open(0, (), readers(set())) and not asked
     assert not StartGate(readers=['recorder']).is_open(0, [], [('/wing_state', frozenset())])
     assert StartGate().is_open(0, [], [('/wing_state', frozenset())])   # no names: the count alone
+
+
+def test_a_gate_whose_count_is_met_but_not_its_named_reader_is_overdue_after_the_timeout():
+    """Reference: the rule by hand (gate.StartGate.overdue): the count may be waited for as long as
+    the user likes (never overdue); once it and the delay are met, a named reader still missing
+    GATE_TIMEOUT_S later is overdue; an open gate never is."""
+    from deltawing_contract.gate import GATE_TIMEOUT_S
+    now = [0.0]
+    gate = StartGate(1, 1.0, readers=['recorder'], clock=lambda: now[0])
+    nobody = [('/gust', frozenset({'delta_wing_sim'}))]
+    now[0] = 10 * GATE_TIMEOUT_S
+    assert not gate.is_open(0, (), nobody) and not gate.overdue()          # the count: wait on
+    assert not gate.is_open(1, (), nobody) and not gate.overdue()          # met at 10 T: the delay
+    now[0] += 1.0 + GATE_TIMEOUT_S - 0.01
+    assert not gate.is_open(1, (), nobody) and not gate.overdue()
+    now[0] += 0.02
+    assert not gate.is_open(1, (), nobody) and gate.overdue()
+    assert gate.is_open(1, (), [('/gust', frozenset({'recorder'}))]) and not gate.overdue()
+    free = StartGate(readers=['recorder'], clock=lambda: now[0])   # no count: from its creation
+    now[0] += GATE_TIMEOUT_S + 0.01
+    assert not free.is_open(0, (), nobody) and free.overdue()
+    free.rearm()   # a replay resumed after a pause before it played: the timeout from now
+    assert not free.overdue()
+    now[0] += GATE_TIMEOUT_S + 0.01
+    assert free.overdue()
+
+
+def test_gate_open_faults_a_plant_whose_named_reader_never_comes():
+    """Reference: the rule (node.gate_open, the plant's and the follower's gate): shut while the
+    recorder does not read the stream; past the gate's timeout the status goes FAULT once, with the
+    gate's reason; open as soon as a subscriber called recorder is listed."""
+    from types import SimpleNamespace
+
+    from deltawing_contract.node import gate_open
+    from deltawing_contract.status import State
+    now, names = [0.0], ['vibrometer']
+    node = SimpleNamespace(get_subscriptions_info_by_topic=lambda t: [SimpleNamespace(node_name=n) for n in names])
+    pub = SimpleNamespace(get_subscription_count=lambda: len(names), topic_name='/wing_state')
+    sets = []
+    status = SimpleNamespace(state=State.RUNNING, set=lambda s, r: (sets.append((s, r)), setattr(status, 'state', s)))
+    gate = StartGate(1, readers=['recorder'], clock=lambda: now[0])
+    assert not gate_open(node, gate, pub, status) and sets == []
+    now[0] = gate.timeout_s + 1.0
+    assert not gate_open(node, gate, pub, status) and not gate_open(node, gate, pub, status)
+    assert sets == [(State.FAULT, f'nothing sent for {gate.timeout_s:g} s: start gate waiting for recorder on '
+                                  '/wing_state')]
+    names.append('recorder')
+    now[0] += 1.0
+    assert gate_open(node, gate, pub, status)

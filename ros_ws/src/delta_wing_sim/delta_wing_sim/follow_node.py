@@ -23,8 +23,8 @@ import numpy as np
 from delta_wing_msgs.msg import GustChunk, ModeShapes, PlantProgress, RigStatus, WingStateChunk
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
-from deltawing_contract.node import stream_readers
 from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS
+from deltawing_contract.node import gate_open
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -119,8 +119,7 @@ class FollowMode:
         f = self.follower
         if f.diverged:
             return
-        if not self.gate.is_open(self.pub_state.get_subscription_count(), (),
-                                 lambda: stream_readers(self.node, [self.pub_state.topic_name])):
+        if not gate_open(self.node, self.gate, self.pub_state, self.status):
             return
         got = False
         while self.inbox:

@@ -31,7 +31,7 @@ from delta_wing_msgs.srv import SetAirspeed
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS, airspeed_error
-from deltawing_contract.node import declare_parameters, main_of, stream_readers
+from deltawing_contract.node import declare_parameters, gate_open, main_of
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -168,8 +168,7 @@ class PlantNode(Node):
         readers (vibrometer, recorder) listen on /wing_state, so none of them misses the start."""
         if self.status.state == State.DIVERGED or self.lock.waiting == 0:
             return
-        if not self.gate.is_open(self.pub_state.get_subscription_count(), (),
-                                 lambda: stream_readers(self, [self.pub_state.topic_name])):
+        if not gate_open(self, self.gate, self.pub_state, self.status):
             return
         while (piece := self.lock.take()) is not None:
             self.advance(piece)

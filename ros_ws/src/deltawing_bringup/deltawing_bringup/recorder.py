@@ -68,7 +68,7 @@ class Recorder(Node):
     """Subscribes to wanted topics as they appear and writes every message to a BagWriter."""
 
     def __init__(self, writer: BagWriter, wanted: TopicFilter, discovery_period_s=0.2, use_sim_time=False):
-        super().__init__('recorder')
+        super().__init__(topics.RECORDER_NODE)
         self.writer = writer
         self.use_sim_time = use_sim_time
         self.sim_time_ns = None   # the latest /clock (use_sim_time: the log time of what arrives now)

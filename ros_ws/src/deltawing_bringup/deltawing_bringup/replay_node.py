@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 
 from deltawing_contract import qos, topics
-from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
+from deltawing_contract.gate import StartGate
 from deltawing_contract.interfaces import message_class
 from deltawing_contract.node import declare_parameters, stream_readers
 from deltawing_contract.reporter import StatusReporter
@@ -56,7 +56,6 @@ class ReplayNode(Node):
         # per topic: the recorder reads every topic, matched on each before the first message
         self.gate = StartGate(o['start_after_subscribers'], o['start_delay_s'], o['readers_per_topic'],
                               o['wait_for_readers'])
-        self.t_created = time.monotonic()   # the per-topic wait's start when the gate is open at once
         self.index, self.published, self.loops = 0, 0, 0
         self.paused, self._pause_t = False, None
         self.t_start = None          # monotonic time of playback time 0 (moved on by pauses)
@@ -74,9 +73,12 @@ class ReplayNode(Node):
             self._pause_t = now
         elif not paused and self.paused and self.t_start is not None:
             self.t_start += now - self._pause_t
+        elif not paused and self.paused:   # paused before it played: the gate's timeout from now
+            self.gate.rearm()
         self.paused = paused
         response.success, response.message = True, 'paused' if paused else 'playing'
-        self.status.set(self.status.state, 'paused' if paused else 'playing')
+        self.status.set(self.status.state, 'paused' if paused else 'playing' if self.t_start is not None
+                        else 'waiting to start')
         return response
 
     def _progress(self):
@@ -96,18 +98,20 @@ class ReplayNode(Node):
         pub = self.pubs.get(gate_topic) or next(iter(self.pubs.values()), None)
         count = pub.get_subscription_count() if pub is not None else 0
         counts = [(t, p.get_subscription_count()) for t, p in self.pubs.items() if t not in topics.ROS_SYSTEM_TOPICS]
-        named = lambda: stream_readers(self, list(self.pubs))   # noqa: E731
-        if self.gate.is_open(count, counts, named):
+        if self.gate.is_open(count, counts, self._stream_readers):
             return True
-        reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic, counts, named)
+        reason = self.gate.waiting_reason(count, pub.topic_name if pub else gate_topic, counts, self._stream_readers)
         # the gate topic's readers may be waited for as long as the user likes; a missing reader on
-        # another topic (the recorder) is not coming: FAULT
-        if self.gate.opened_at is not None or self.gate.required == 0:
-            if time.monotonic() - (self.gate.opened_at or self.t_created) > GATE_TIMEOUT_S + self.gate.delay_s:
-                self.status.set(State.FAULT, f'nothing played after {GATE_TIMEOUT_S:g} s: {reason}')
-                return False
+        # another topic or by name (the recorder) is not coming: FAULT
+        if self.gate.overdue():
+            self.status.set(State.FAULT, f'nothing played after {self.gate.timeout_s:g} s: {reason}')
+            return False
         self.status.set(State.IDLE, reason)
         return False
+
+    def _stream_readers(self):
+        """The named-reader check of the contract streams replayed (other topics: the per-topic count)."""
+        return stream_readers(self, [t for t in self.pubs if t in topics.STREAM_NAMES])
 
     def step(self):
         """Publish what is due; seconds until the next item (None when playback ended)."""

@@ -13,7 +13,8 @@ import time
 
 #: A gate still shut this long while there is something to send: the node reports FAULT with the
 #: gate's reason (our choice: the launcher's readers match within seconds; a gate that never opens
-#: would hold everything, silently). Used by the ingest, the replay and the vibrometer's records.
+#: would hold everything, silently). Used by every gate (StartGate.overdue: the gust generator, the
+#: plant, the replay), the ingest and the vibrometer's records.
 GATE_TIMEOUT_S = 30.0
 #: How often a shut gate asks the graph for its streams' reader names (a graph query per call would
 #: slow a node that checks its gate per datagram).
@@ -30,6 +31,8 @@ class StartGate:
         self.readers = tuple(readers or ())   # node names that must read every stream published
         self._names, self._names_at = (), None   # the last reader names asked for, and when
         self.opened_at = None   # when enough readers were first matched
+        self.t_created = clock()
+        self.timeout_s = GATE_TIMEOUT_S   # overdue after this (read when built: a test may shorten it)
         self._counted = self.required == 0 and self.delay_s == 0   # gate topic's readers and delay done
         self._open = self._counted and self.per_topic == 0 and not self.readers
 
@@ -49,6 +52,23 @@ class StartGate:
         self._open = (self._counted and not short_topics(topic_counts, self.per_topic)
                       and not self.missing(topic_readers))
         return self._open
+
+    def overdue(self) -> bool:
+        """Shut GATE_TIMEOUT_S after its count and delay were met: a reader that is waited for by
+        name or on another topic (the recorder) is not coming. The count itself may be waited for
+        as long as the user likes (a plant started by hand later)."""
+        if self._open or not self._counted:
+            return False
+        since = self.opened_at if self.opened_at is not None else self.t_created
+        return self.clock() - since > self.delay_s + self.timeout_s
+
+    def rearm(self):
+        """Start the timeout again from now (a replay paused before it played: the pause is not a
+        reader that failed to come); a delay already served stays served."""
+        now = self.clock()
+        self.t_created = now
+        if self.opened_at is not None:
+            self.opened_at = max(self.opened_at, now - self.delay_s)
 
     def missing(self, topic_readers) -> list:
         """'recorder on /gust' for every named reader not yet reading a stream ([] = none missing)."""

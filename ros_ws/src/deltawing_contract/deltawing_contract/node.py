@@ -9,7 +9,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 
 from .lifetime import die_with_parent
 from .parameters import ParameterError, check, table
-from .topics import STREAM_NAMES
+from .status import State
 
 
 def declare_parameters(node, name: str = None) -> dict:
@@ -31,10 +31,26 @@ def declare_parameters(node, name: str = None) -> dict:
 
 
 def stream_readers(node, topic_names) -> list:
-    """(topic, names of the nodes subscribed to it) for each of these that is a contract stream
-    (topics.STREAM_NAMES): what a start gate with named readers checks (gate.StartGate.readers)."""
-    return [(t, frozenset(i.node_name for i in node.get_subscriptions_info_by_topic(t)))
-            for t in topic_names if t in STREAM_NAMES]
+    """(topic, names of the nodes subscribed to it) for each of these streams: what a start gate
+    with named readers checks (gate.StartGate.readers). The graph's view: a name listed is a
+    subscription discovered, not yet proof of a match (the gate's count is)."""
+    return [(t, frozenset(i.node_name for i in node.get_subscriptions_info_by_topic(t))) for t in topic_names]
+
+
+def gate_open(node, gate, pub, status) -> bool:
+    """A source's start gate on one stream publisher: open now? While shut past its timeout
+    (gate.StartGate.overdue: a reader named or on another topic is not coming) the node's status
+    goes FAULT with the gate's reason (once), so the launcher ends the run instead of waiting."""
+    count, topic = pub.get_subscription_count(), pub.topic_name
+
+    def named():
+        return stream_readers(node, [topic])
+    if gate.is_open(count, (), named):
+        return True
+    if gate.overdue() and status.state != State.FAULT:
+        status.set(State.FAULT, f'nothing sent for {gate.timeout_s:g} s: start gate '
+                                f'{gate.waiting_reason(count, topic, (), named)}')
+    return False
 
 
 def run_node(node_class, args=None, prog=None) -> int:

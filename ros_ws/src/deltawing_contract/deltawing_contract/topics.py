@@ -89,6 +89,9 @@ RELEASE_HOLD = ('std_srvs/srv/Trigger', '/gust_generator/release_hold')
 SET_AIRSPEED = ('delta_wing_msgs/srv/SetAirspeed', '/plant/set_airspeed')
 SET_SCAN = ('delta_wing_msgs/srv/SetScan', '/vibrometer/set_scan')
 
+#: The recorder's node name: the start gates wait for it by name (gate.StartGate.readers).
+RECORDER_NODE = 'recorder'
+
 #: The rig's data topics, for tools that list or check them.
 DATA_TOPICS = (GUST, WING_STATE, MODE_SHAPES, PLANT_PROGRESS, CLOCK, VIBROMETER_RECORDS, VIBROMETER_RESULTS,
                TUNNEL_CHANNELS, INGEST_STATS, MODEL_WING_STATE, MODEL_MODE_SHAPES, MODEL_RECORDS, TWIN_RESIDUALS,

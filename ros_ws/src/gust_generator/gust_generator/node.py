@@ -214,7 +214,10 @@ class GustGeneratorNode(Node):
         elif not self.flow.started and not self.flow.gate.is_open(n := self.pub.get_subscription_count(), (),
                                                                   self._gust_readers):
             why = self.flow.gate.waiting_reason(n, topics.GUST.name, (), self._gust_readers)
-            changed = self.status.set(State.RUNNING, f'{self.reason}; start gate: {why}')
+            if self.flow.gate.overdue():   # a named reader (the recorder) that is not coming: said
+                changed = self.status.set(State.FAULT, f'nothing sent for {self.flow.gate.timeout_s:g} s: start gate {why}')
+            else:
+                changed = self.status.set(State.RUNNING, f'{self.reason}; start gate: {why}')
         else:
             changed = self.status.set(State.SWEEPING if 'sweep' in self.stream.mode else State.RUNNING, self.reason)
         if not changed:

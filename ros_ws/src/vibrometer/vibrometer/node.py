@@ -136,11 +136,10 @@ class VibrometerNode(Node):
         if self.instrument is None:
             return
         n = self.pub_rec.get_subscription_count()
-        named = lambda: stream_readers(self, [self.pub_rec.topic_name])   # noqa: E731
-        if self.held and not self.records_gate.is_open(n, (), named):
+        if self.held and not self.records_gate.is_open(n, (), self._records_readers):
             self.held_since = self.held_since or time.monotonic()
             why = (f'{len(self.held)} records held: '
-                   f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name, (), named)}')
+                   f'{self.records_gate.waiting_reason(n, topics.VIBROMETER_RECORDS.name, (), self._records_readers)}')
             if time.monotonic() - self.held_since > GATE_TIMEOUT_S:   # a reader that never comes: said
                 self.status.set(State.FAULT, f'for {GATE_TIMEOUT_S:g} s, {why}')
             else:
@@ -154,6 +153,9 @@ class VibrometerNode(Node):
             self.status.set(State.IDLE, 'scan complete')
         else:
             self.status.set(State.RUNNING, f'{len(self.schedule.points)} scan points')
+
+    def _records_readers(self):
+        return stream_readers(self, [self.pub_rec.topic_name])
 
     def publish_record(self, rec):
         m = record_message(rec, self.sequence)

@@ -31,6 +31,7 @@ import time
 
 import yaml
 
+from deltawing_contract import topics
 from deltawing_contract.lifetime import ENV as LAUNCHER_PID_ENV
 
 from ..bag.audit import INCOMPLETE
@@ -50,22 +51,28 @@ def say(msg):
 
 def start_gate(spec, nodes, record: bool, holds=()) -> dict | None:
     """The start-gate parameters the launcher gives a source node: nothing goes out before its
-    readers in this scenario listen (counted), and, when recording, before the recorder reads each
-    of its streams (named: a count can be met by other readers first). None: the node has no gate."""
-    names = {n.name for n in nodes}
-    rec, bridge = int(record), int('rerun_bridge' in names)   # the dashboard reads /gust and /wing_state too
-    named = {'wait_for_readers': ['recorder']} if record else {}
+    readers in this scenario listen (counted, by module: a node's scenario name is free), and, when
+    recording, before the recorder reads each of its streams (by name: a count can be met by other
+    readers first). None: the node has no gate."""
+    def has(module):
+        return int(any(n.module == module for n in nodes))
+
+    def wing_readers(ns):   # the vibrometers reading a plant's wing state (its namespace's)
+        return sum(1 for n in nodes if n.module == 'vibrometer.node'
+                   and (n.parameters.get('namespace') or '').rstrip('/') == ns)
+    rec, bridge = int(record), has('deltawing_bringup.rerun_bridge')   # the dashboard reads /gust, /wing_state
+    named = {'wait_for_readers': [topics.RECORDER_NODE]} if record else {}
     if spec.module == 'gust_generator.node':
         # /gust's readers: every plant (the twin's follower too), the flutter monitor, recorder, dashboard
         plants = sum(1 for n in nodes if n.module == 'delta_wing_sim.node')
-        gate = {'start_after_subscribers': plants + int('flutter_monitor' in names) + rec + bridge,
+        gate = {'start_after_subscribers': plants + has('deltawing_bringup.flutter_monitor_node') + rec + bridge,
                 'start_delay_s': 1.5 if record else 0.0, **named}
         if holds:   # batch: the stream waits at each timeline time (supervisor.py)
             gate['hold_at_s'] = list(holds)
         return gate
     if spec.module == 'deltawing_bringup.replay':
         # a replayed bag in place of the plant: play when the vibrometer and recorder listen
-        return {'start_after_subscribers': int('vibrometer' in names) + rec + bridge,
+        return {'start_after_subscribers': wing_readers('') + rec + bridge,
                 'start_delay_s': 1.5 if record else 0.0, 'readers_per_topic': rec, **named}
     if spec.module == 'deltawing_bringup.ingest_node':
         # tunnel data out only when the recorder (and dashboard) listen on /gust
@@ -73,15 +80,17 @@ def start_gate(spec, nodes, record: bool, holds=()) -> dict | None:
                 'readers_per_topic': rec, **named}
     if spec.module == 'deltawing_bringup.daq_sim':
         # the emulated DAQ sends when the ingest is up (and the recorder has matched its topics)
-        return {'start_after_subscribers': int('ingest' in names or record),
-                'start_delay_s': 1.5 if record else 0.5, 'gate_node': 'ingest' if 'ingest' in names else ''}
+        ingest = has('deltawing_bringup.ingest_node')
+        return {'start_after_subscribers': int(ingest or record),
+                'start_delay_s': 1.5 if record else 0.5, 'gate_node': 'ingest' if ingest else ''}
     if spec.module == 'delta_wing_sim.node':
-        # step only when the vibrometer and the recorder listen on /wing_state
-        return {'start_after_subscribers': int('vibrometer' in names) + rec + bridge, **named}
+        # step only when the vibrometer and the recorder listen on /wing_state (or the namespace's)
+        ns = (spec.parameters.get('namespace') or '').rstrip('/')
+        return {'start_after_subscribers': wing_readers(ns) + rec + bridge, **named}
     if spec.module == 'vibrometer.node' and not spec.parameters.get('follow_records'):
         # the records wait for their readers: recorder, dashboard, twin nodes, model vibrometers
         followers = sum(1 for n in nodes if n.module == 'vibrometer.node' and n.parameters.get('follow_records'))
-        twin = int('twin_residuals' in names) + int('flutter_monitor' in names)
+        twin = has('deltawing_bringup.twin_residuals_node') + has('deltawing_bringup.flutter_monitor_node')
         return {'records_after_subscribers': rec + bridge + twin + followers, **named}
     return None
 
