@@ -15,10 +15,12 @@ demo: setup
 	@./rig bag info out/demo/bag
 	@./rig report out/demo/bag --out out/demo
 
-# Two pytest-xdist workers (the 2 cores; graph tests mostly wait on DDS and wall clock), one file's
-# tests on one worker (module fixtures shared), each worker on its own slice of ROS domains.
+# Three pytest-xdist workers on the 2 cores: graph tests mostly wait on DDS and the wall clock (with
+# two workers the run used 1.25 cores; measured at 77a8354: pytest 9 min 17 s with -n 2, 7 min 45 s
+# with -n 3, both all passed). One file's tests on one worker (module fixtures shared), each worker
+# on its own slice of ROS domains.
 test: setup
-	@source tools/env.sh && python -m pytest -n 2 --dist loadfile tests
+	@source tools/env.sh && python -m pytest -n 3 --dist loadfile tests
 
 bench: setup
 	@source tools/env.sh && for b in bench/bench_*.py; do python $$b; done
