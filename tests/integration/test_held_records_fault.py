@@ -4,7 +4,7 @@ start gate is shut, the gust generator sends nothing while the recorder it waits
 missing; after GATE_TIMEOUT_S each reports FAULT with why.
 
 In process (rclpy in this test's private domain), the real nodes; GATE_TIMEOUT_S shortened to
-0.3 s for the test, and one record held as the scan would hold it. Reference: the rule itself
+1 s for the test, and one record held as the scan would hold it. Reference: the rule itself
 (vibrometer/node.py _release_held, ingest_node.py step); the named-reader form says which reader
 is missing."""
 import time
@@ -23,7 +23,7 @@ def _node(monkeypatch, ros_env, *params):
     for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
         if k in ros_env:
             monkeypatch.setenv(k, ros_env[k])
-    monkeypatch.setattr(vnode, 'GATE_TIMEOUT_S', 0.3)
+    monkeypatch.setattr(vnode, 'GATE_TIMEOUT_S', 1.0)
     rclpy.init(args=['--ros-args', *[a for p in params for a in ('-p', p)]])
     node = vnode.VibrometerNode()
     node.instrument = object()      # as after the mode shapes: the records have somewhere to go
@@ -37,10 +37,10 @@ def test_records_held_past_the_gate_timeout_are_a_fault_with_their_reason(monkey
         node._release_held()
         assert node.status.state == State.RUNNING
         assert node.status.reason == '1 records held: waiting for 3 subscribers on /vibrometer/records (0 now)'
-        time.sleep(0.4)
+        time.sleep(1.2)
         node._release_held()
         assert node.status.state == State.FAULT and node.held == [HELD], node.status.reason
-        assert node.status.reason == ('for 0.3 s, 1 records held: waiting for 3 subscribers on /vibrometer/records '
+        assert node.status.reason == ('for 1 s, 1 records held: waiting for 3 subscribers on /vibrometer/records '
                                       '(0 now)')
         node.destroy_node()
     finally:
@@ -100,7 +100,7 @@ def test_a_csv_ingest_whose_gate_never_opens_is_a_fault_with_its_reason(monkeypa
     for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
         if k in ros_env:
             monkeypatch.setenv(k, ros_env[k])
-    monkeypatch.setattr(inode, 'GATE_TIMEOUT_S', 0.3)
+    monkeypatch.setattr(inode, 'GATE_TIMEOUT_S', 1.0)
     raw = yaml.safe_load(open(channel_map.load('channel_map_emulated.yaml').path))
     csv = tmp_path / 'daq.csv'
     raw['daq'].update(source='csv', csv_path=str(csv))
@@ -110,12 +110,13 @@ def test_a_csv_ingest_whose_gate_never_opens_is_a_fault_with_its_reason(monkeypa
     rclpy.init(args=['--ros-args', '-p', f'map:={tmp_path / "map.yaml"}', '-p', 'start_after_subscribers:=2'])
     try:
         node = inode.IngestNode()
+        node.t_start = time.monotonic()   # from now: building the node may take longer than 1 s here
         node.step()
-        assert node.status.state != State.FAULT
-        time.sleep(0.4)
+        assert node.status.state != State.FAULT, node.status.reason
+        time.sleep(1.2)
         node.step()
         assert node.status.state == State.FAULT, node.status.reason
-        assert node.status.reason.startswith(f'nothing read from file://{csv} after 0.3 s: start gate waiting for 2 '
+        assert node.status.reason.startswith(f'nothing read from file://{csv} after 1 s: start gate waiting for 2 '
                                              'subscribers on /gust and /vibrometer/records (0 now)'), node.status.reason
         node.destroy_node()
     finally:
@@ -130,19 +131,20 @@ def test_a_gust_generator_whose_recorder_never_reads_is_a_fault(monkeypatch, ros
     for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
         if k in ros_env:
             monkeypatch.setenv(k, ros_env[k])
-    monkeypatch.setattr(gate, 'GATE_TIMEOUT_S', 0.3)
+    monkeypatch.setattr(gate, 'GATE_TIMEOUT_S', 1.0)
     rclpy.init(args=['--ros-args', '-p', 'wait_for_readers:=[recorder]'])
     try:
         node = gnode.GustGeneratorNode()
+        node.flow.gate.rearm()   # its timeout from now: building the node may take longer than 1 s here
         node.pump()
         node.publish_status()
         assert node.status.state == State.RUNNING and node.stream.sequence == 0
         assert node.status.reason.endswith('; start gate: waiting for recorder on /gust'), node.status.reason
-        time.sleep(0.4)
+        time.sleep(1.2)
         node.pump()
         node.publish_status()
         assert node.status.state == State.FAULT and node.stream.sequence == 0, node.status.reason
-        assert node.status.reason == 'nothing sent for 0.3 s: start gate waiting for recorder on /gust'
+        assert node.status.reason == 'nothing sent for 1 s: start gate waiting for recorder on /gust'
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
