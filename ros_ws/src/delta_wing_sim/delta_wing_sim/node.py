@@ -165,10 +165,12 @@ class PlantNode(Node):
 
     def process(self):
         """Step through every in-order chunk held. Start gate: not before start_after_subscribers
-        readers (vibrometer, recorder) listen on /wing_state, so none of them misses the start."""
-        if self.status.state == State.DIVERGED or self.lock.waiting == 0:
+        readers (vibrometer, recorder) listen on /wing_state, so none of them misses the start. The
+        gate is asked on every timer tick, before any gust arrives, so it is open by the first chunk
+        (a live stream does not wait at t = 0 for the plant's own view of its readers)."""
+        if self.status.state == State.DIVERGED:
             return
-        if not gate_open(self, self.gate, self.pub_state, self.status):
+        if not gate_open(self, self.gate, self.pub_state, self.status) or self.lock.waiting == 0:
             return
         while (piece := self.lock.take()) is not None:
             self.advance(piece)
