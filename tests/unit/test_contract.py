@@ -241,13 +241,13 @@ def test_a_gate_whose_count_is_met_but_not_its_named_reader_is_overdue_after_the
     assert free.overdue()
 
 
-def test_gate_open_faults_a_plant_whose_named_reader_never_comes():
-    """Reference: the rule (node.gate_open, the plant's and the follower's gate): shut while the
+def test_gate_shut_faults_a_plant_whose_named_reader_never_comes():
+    """Reference: the rule (node.gate_shut, the plant's and the follower's gate): shut while the
     recorder does not read the stream; past the gate's timeout the status goes FAULT once, with the
     gate's reason; open as soon as a subscriber called recorder is listed."""
     from types import SimpleNamespace
 
-    from deltawing_contract.node import gate_open
+    from deltawing_contract.node import gate_shut
     from deltawing_contract.status import State
     now, names = [0.0], ['vibrometer']
     node = SimpleNamespace(get_subscriptions_info_by_topic=lambda t: [SimpleNamespace(node_name=n) for n in names])
@@ -255,11 +255,11 @@ def test_gate_open_faults_a_plant_whose_named_reader_never_comes():
     sets = []
     status = SimpleNamespace(state=State.RUNNING, set=lambda s, r: (sets.append((s, r)), setattr(status, 'state', s)))
     gate = StartGate(1, readers=['recorder'], clock=lambda: now[0])
-    assert not gate_open(node, gate, pub, status) and sets == []
+    assert gate_shut(node, gate, pub, status) == 'waiting for recorder on /wing_state' and sets == []
     now[0] = gate.timeout_s + 1.0
-    assert not gate_open(node, gate, pub, status) and not gate_open(node, gate, pub, status)
+    assert gate_shut(node, gate, pub, status) and gate_shut(node, gate, pub, status)
     assert sets == [(State.FAULT, f'nothing sent for {gate.timeout_s:g} s: start gate waiting for recorder on '
                                   '/wing_state')]
     names.append('recorder')
     now[0] += 1.0
-    assert gate_open(node, gate, pub, status)
+    assert gate_shut(node, gate, pub, status) == ''

@@ -24,7 +24,7 @@ from delta_wing_msgs.msg import GustChunk, ModeShapes, PlantProgress, RigStatus,
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS
-from deltawing_contract.node import gate_open
+from deltawing_contract.node import gate_shut
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -119,7 +119,7 @@ class FollowMode:
         f = self.follower
         if f.diverged:
             return
-        if not gate_open(self.node, self.gate, self.pub_state, self.status):
+        if gate_shut(self.node, self.gate, self.pub_state, self.status):
             return
         got = False
         while self.inbox:

@@ -31,7 +31,7 @@ from delta_wing_msgs.srv import SetAirspeed
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S, MAX_AIRSPEED_MPS, airspeed_error
-from deltawing_contract.node import declare_parameters, gate_open, main_of
+from deltawing_contract.node import declare_parameters, gate_shut, main_of
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -170,7 +170,7 @@ class PlantNode(Node):
         (a live stream does not wait at t = 0 for the plant's own view of its readers)."""
         if self.status.state == State.DIVERGED:
             return
-        if not gate_open(self, self.gate, self.pub_state, self.status) or self.lock.waiting == 0:
+        if gate_shut(self, self.gate, self.pub_state, self.status) or self.lock.waiting == 0:
             return
         while (piece := self.lock.take()) is not None:
             self.advance(piece)

@@ -132,6 +132,7 @@ class IngestNode(Node):
         self.pub_gust = pub(GustChunk, topics.GUST.name, qos.publisher(topics.GUST))
         self.pub_rec = pub(VibrometerRecord, topics.VIBROMETER_RECORDS.name, qos.publisher(topics.VIBROMETER_RECORDS))
         self.pub_chan = pub(ChannelChunk, topics.TUNNEL_CHANNELS.name, qos.publisher(topics.TUNNEL_CHANNELS))
+        self.streams_out = (self.pub_gust, self.pub_rec, self.pub_chan)
         self.pub_stats = pub(IngestStatus, topics.INGEST_STATS.name, qos.publisher(topics.INGEST_STATS))
         self.status = StatusReporter(self, self._progress, reason=f'waiting for data on {self.address}')
         self.t_start, self.t_last_data, self.ended = time.monotonic(), None, False
@@ -219,10 +220,10 @@ class IngestNode(Node):
                                         self._topic_readers(), self._named_readers)
 
     def _named_readers(self):
-        return stream_readers(self, [p.topic_name for p in (self.pub_gust, self.pub_rec, self.pub_chan)])
+        return stream_readers(self, [p.topic_name for p in self.streams_out])
 
     def _topic_readers(self):
-        return [(p.topic_name, p.get_subscription_count()) for p in (self.pub_gust, self.pub_rec, self.pub_chan)]
+        return [(p.topic_name, p.get_subscription_count()) for p in self.streams_out]
 
     def _readers(self):
         """Readers matched on both streams every reader of the rig takes, /gust and /vibrometer/records
@@ -253,7 +254,7 @@ class IngestNode(Node):
     def _flush_readers(self):
         """Every reader (recorder, dashboard) has all we published before we say the stream ended,
         so the launcher may stop us then without losing what is in flight."""
-        for pub in (self.pub_gust, self.pub_rec, self.pub_chan):
+        for pub in self.streams_out:
             if not pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
                 self.get_logger().warning(f'not every {pub.topic_name} reader acknowledged within {ACK_TIMEOUT_S:g} s')
 

@@ -37,20 +37,20 @@ def stream_readers(node, topic_names) -> list:
     return [(t, frozenset(i.node_name for i in node.get_subscriptions_info_by_topic(t))) for t in topic_names]
 
 
-def gate_open(node, gate, pub, status) -> bool:
-    """A source's start gate on one stream publisher: open now? While shut past its timeout
-    (gate.StartGate.overdue: a reader named or on another topic is not coming) the node's status
-    goes FAULT with the gate's reason (once), so the launcher ends the run instead of waiting."""
+def gate_shut(node, gate, pub, status) -> str:
+    """A source's start gate on one stream publisher: why it is shut now ('' = open). While shut
+    past its timeout (gate.StartGate.overdue: a reader named or on another topic is not coming)
+    the node's status goes FAULT with that reason (once), so the launcher ends the run."""
     count, topic = pub.get_subscription_count(), pub.topic_name
 
     def named():
         return stream_readers(node, [topic])
     if gate.is_open(count, (), named):
-        return True
+        return ''
+    why = gate.waiting_reason(count, topic, (), named)
     if gate.overdue() and status.state != State.FAULT:
-        status.set(State.FAULT, f'nothing sent for {gate.timeout_s:g} s: start gate '
-                                f'{gate.waiting_reason(count, topic, (), named)}')
-    return False
+        status.set(State.FAULT, f'nothing sent for {gate.timeout_s:g} s: start gate {why}')
+    return why
 
 
 def run_node(node_class, args=None, prog=None) -> int:

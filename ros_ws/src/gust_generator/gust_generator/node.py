@@ -23,7 +23,7 @@ from delta_wing_msgs.srv import SetAirspeed, SetGust
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S, airspeed_error
-from deltawing_contract.node import declare_parameters, main_of, stream_readers
+from deltawing_contract.node import declare_parameters, gate_shut, main_of, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import split
 from deltawing_contract.status import State
@@ -211,13 +211,10 @@ class GustGeneratorNode(Node):
             changed = self.status.set(State.IDLE, 'stream ended')
         elif self.flow.holding:
             changed = self.status.set(State.HOLDING, f'holding at t = {self.flow.hold_time_s:g} s for the timeline')
-        elif not self.flow.started and not self.flow.gate.is_open(n := self.pub.get_subscription_count(), (),
-                                                                  self._gust_readers):
-            why = self.flow.gate.waiting_reason(n, topics.GUST.name, (), self._gust_readers)
-            if self.flow.gate.overdue():   # a named reader (the recorder) that is not coming: said
-                changed = self.status.set(State.FAULT, f'nothing sent for {self.flow.gate.timeout_s:g} s: start gate {why}')
-            else:
-                changed = self.status.set(State.RUNNING, f'{self.reason}; start gate: {why}')
+        elif not self.flow.started and (why := gate_shut(self, self.flow.gate, self.pub, self.status)):
+            # shut past its timeout, gate_shut has said FAULT (a named reader, the recorder, not coming)
+            changed = self.status.state != State.FAULT and self.status.set(State.RUNNING,
+                                                                           f'{self.reason}; start gate: {why}')
         else:
             changed = self.status.set(State.SWEEPING if 'sweep' in self.stream.mode else State.RUNNING, self.reason)
         if not changed:
