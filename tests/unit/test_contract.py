@@ -263,3 +263,18 @@ def test_gate_shut_faults_a_plant_whose_named_reader_never_comes():
     names.append('recorder')
     now[0] += 1.0
     assert gate_shut(node, gate, pub, status) == ''
+
+
+@pytest.mark.parametrize('value,words', [
+    ('recorder', 'must be a list of str'), ([1, 2], 'must be a string'), (['recorder'] * 65, 'at most 64 items'),
+    ([''], 'an empty name'), (None, None)])
+def test_wait_for_readers_garbage_is_refused_naming_the_key(value, words):
+    """Reference: the table's rules (parameters.Param.convert): the named readers are a list of at
+    most 64 non-empty node names; null is 'none' (its default)."""
+    if words is None:
+        assert check('gust_generator', {'wait_for_readers': value})['wait_for_readers'] is None
+        return
+    for node in ('gust_generator', 'delta_wing_sim', 'vibrometer', 'replay', 'ingest'):
+        with pytest.raises(ParameterError, match=words) as e:
+            check(node, {'wait_for_readers': value})
+        assert str(e.value).startswith(f'{node}.wait_for_readers:')

@@ -52,6 +52,8 @@ class Param:
                 raise ParameterError(node, self.name, f'at most {self.max_items} items, got {len(value)}')
             item = Param(self.name, kind[:-2], min=self.min, max=self.max, min_exclusive=self.min_exclusive,
                          choices=self.choices, unit=self.unit)
+            if kind == 'str[]' and any(v == '' for v in value):   # a topic or node name that names nothing
+                raise ParameterError(node, self.name, f'an empty name in {list(value)!r}')
             return [item.convert(node, v) for v in value]
         if kind == 'bool':
             if not isinstance(value, bool):
