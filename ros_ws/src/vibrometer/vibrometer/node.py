@@ -34,7 +34,7 @@ from delta_wing_msgs.msg import IngestStatus, RigStatus
 from deltawing_contract import qos, topics
 from deltawing_contract.gate import GATE_TIMEOUT_S, StartGate
 from deltawing_contract.limits import ACK_TIMEOUT_S
-from deltawing_contract.node import declare_parameters, main_of, stream_readers
+from deltawing_contract.node import declare_parameters, gate_shut, main_of, stream_readers
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import seconds, stamp
 from deltawing_contract.status import State
@@ -80,7 +80,8 @@ class VibrometerNode(Node):
         self.settings, self.schedule, self.spectrum = settings_from_config(self.config)
         self.flutter_hz = p['flutter_frequency_hz']
         if p['follow_records']:
-            self.follow = FollowRecords(self, p['namespace'])
+            self.follow = FollowRecords(self, p['namespace'],
+                                        StartGate(p['records_after_subscribers'], readers=p['wait_for_readers']))
             return
         self.shapes = None
         self.instrument = None
@@ -247,8 +248,10 @@ MAX_BACKLOG = 4000   # messages held before the first measured record (~200 s of
 class FollowRecords:
     """The model vibrometer's ROS side: vibrometer.follow.RecordPredictor between the topics."""
 
-    def __init__(self, node, namespace):
+    def __init__(self, node, namespace, gate=None):
         self.node = node
+        self.gate = gate or StartGate()   # the records gate: predicted records wait for their readers
+        self.held = []                    # predicted records while it is shut
         self.predictor = None
         self.modes = None
         self.daq_rate_hz = None  # /ingest/stats declared_rate_hz: the records come from a tunnel DAQ
@@ -369,7 +372,9 @@ class FollowRecords:
         self.acking = time.monotonic() + ACK_TIMEOUT_S   # _poll_acks: never blocks the executor
 
     def _poll_acks(self):
-        if self.acking is None:
+        if self.held:
+            self._publish([])
+        if self.acking is None or self.held:   # the end is said only once every record is out
             return
         acked = self.pub.wait_for_all_acked(Duration(seconds=0))
         if not acked and time.monotonic() < self.acking:
@@ -382,6 +387,10 @@ class FollowRecords:
         self.status.set(State.IDLE, f'stream ended: {self.sequence} predicted records')
 
     def _publish(self, records):
+        self.held.extend(records)
+        if not self.held or gate_shut(self.node, self.gate, self.pub, self.status):
+            return
+        records, self.held = self.held, []
         for rec in records:
             self.pub.publish(record_message(rec, self.sequence))
             self.sequence += 1

@@ -87,7 +87,10 @@ def start_gate(spec, nodes, record: bool, holds=()) -> dict | None:
         # step only when the vibrometer and the recorder listen on /wing_state (or the namespace's)
         ns = (spec.parameters.get('namespace') or '').rstrip('/')
         return {'start_after_subscribers': wing_readers(ns) + rec + bridge, **named}
-    if spec.module == 'vibrometer.node' and not spec.parameters.get('follow_records'):
+    if spec.module == 'vibrometer.node' and spec.parameters.get('follow_records'):
+        # the model vibrometer's predicted records wait for the recorder and the twin residuals
+        return {'records_after_subscribers': rec + has('deltawing_bringup.twin_residuals_node'), **named}
+    if spec.module == 'vibrometer.node':
         # the records wait for their readers: recorder, dashboard, twin nodes, model vibrometers
         followers = sum(1 for n in nodes if n.module == 'vibrometer.node' and n.parameters.get('follow_records'))
         twin = has('deltawing_bringup.twin_residuals_node') + has('deltawing_bringup.flutter_monitor_node')
