@@ -274,7 +274,7 @@ def test_wait_for_readers_garbage_is_refused_naming_the_key(value, words):
     if words is None:
         assert check('gust_generator', {'wait_for_readers': value})['wait_for_readers'] is None
         return
-    for node in ('gust_generator', 'delta_wing_sim', 'vibrometer', 'replay', 'ingest'):
+    for node in ('gust_generator', 'delta_wing_sim', 'vibrometer', 'replay', 'ingest', 'twin_residuals'):
         with pytest.raises(ParameterError, match=words) as e:
             check(node, {'wait_for_readers': value})
         assert str(e.value).startswith(f'{node}.wait_for_readers:')

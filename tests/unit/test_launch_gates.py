@@ -32,7 +32,7 @@ def test_twin_and_plantless_gates_count_their_readers_by_module():
     """Reference: the readers read from each scenario by hand. twin_udp: the ingest waits for the
     recorder on its streams; the follower plant (namespace /model) for the model vibrometer reading
     /model/wing_state and the recorder; the model vibrometer's records for the recorder and the twin
-    residuals; the twin node has no gate.
+    residuals; the twin node's residuals for the recorder.
     plantless_replay: the replay for the vibrometer and the recorder on /wing_state."""
     rec = {'wait_for_readers': [RECORDER_NODE]}
     g = _gates('twin_udp.yaml')
@@ -40,7 +40,7 @@ def test_twin_and_plantless_gates_count_their_readers_by_module():
     assert g['delta_wing_sim'] == {'start_after_subscribers': 2, **rec}
     assert g['daq_sim'] == {'start_after_subscribers': 1, 'start_delay_s': 1.5, 'gate_node': 'ingest'}
     assert g['vibrometer'] == {'records_after_subscribers': 2, **rec}   # the model vibrometer: recorder, twin
-    assert g['twin_residuals'] is None
+    assert g['twin_residuals'] == rec
     g = _gates('plantless_replay.yaml')
     assert g['replay'] == {'start_after_subscribers': 2, 'start_delay_s': 1.5, 'readers_per_topic': 1, **rec}
     assert g['vibrometer'] == {'records_after_subscribers': 1, **rec}

@@ -17,7 +17,8 @@ import time
 import numpy as np
 from delta_wing_msgs.msg import TwinResidual, VibrometerRecord
 from deltawing_contract import qos, topics
-from deltawing_contract.node import declare_parameters, main_of
+from deltawing_contract.gate import StartGate
+from deltawing_contract.node import declare_parameters, gate_shut, main_of
 from deltawing_contract.reporter import StatusReporter
 from deltawing_contract.stamps import float_array, split
 from deltawing_contract.status import State
@@ -67,6 +68,8 @@ class TwinResidualsNode(Node):
             self.create_subscription(VibrometerRecord, topic.name, lambda msg, t=take: self._on_record(t, msg),
                                      qos.subscription(topic))
         self.pub = self.create_publisher(TwinResidual, topics.TWIN_RESIDUALS.name, qos.publisher(topics.TWIN_RESIDUALS))
+        self.gate = StartGate(readers=p['wait_for_readers'])   # residuals wait for the recorder (by name)
+        self.held = []          # residuals while the gate is shut
         self.sequence = 0
         self.refused = 0         # malformed records (counted in the status)
         self.t_last, self.quiet_s = None, QUIET_S
@@ -85,16 +88,24 @@ class TwinResidualsNode(Node):
             return
         self.t_last = time.monotonic()
         self.quiet_s = max(QUIET_S, 2.0 * rec.velocity_mps.size / rec.sample_rate_hz)
-        for r in take(rec, self.t_last):
+        self.held.extend(take(rec, self.t_last))
+        self._release()
+        self.step()
+
+    def _release(self):
+        if not self.held or gate_shut(self, self.gate, self.pub, self.status):
+            return
+        for r in self.held:
             self.pub.publish(residual_message(r, self.sequence))
             self.sequence += 1
-        self.step()
+        self.held = []
 
     def _progress(self):
         return self.monitor.t_resolved_s, self.sequence - 1
 
     def step(self):
         now = time.monotonic()
+        self._release()
         for rec in self.monitor.expire(now):
             self.get_logger().warning(f'measured record {rec.sequence} (point {rec.scan_point_id}, first sample '
                                       f'{rec.first_sample_index}) lost: no model record within '
@@ -104,7 +115,7 @@ class TwinResidualsNode(Node):
                   f'{self.monitor.pending} waiting' + (f', {self.refused} malformed refused' if self.refused else ''))
         if self.t_last is None:
             return
-        if not self.monitor.pending and now - self.t_last > self.quiet_s:
+        if not self.monitor.pending and not self.held and now - self.t_last > self.quiet_s:
             last = f'; last warning: {self.monitor.warning_reason}' if s.warnings else ''
             self.status.set(State.IDLE, f'no records for {self.quiet_s:g} s; {counts}{last}')
         elif self.monitor.warning:

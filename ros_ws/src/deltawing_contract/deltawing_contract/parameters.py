@@ -246,6 +246,7 @@ NODES = {
         _time('pair_timeout_s', 10.0, 'a measured record without its model record for this long is reported lost'),
         Param('warn_after', 'int', 3, 'this many records in a row above the bound raise the WARNING', min=1,
               max=1000),
+        _READERS_NAMED,
     ),
     'flutter_monitor': (
         _time('window_s', 40.0, 'sliding identification window at one airspeed (twin/flutter_margin.py)'),

@@ -87,6 +87,9 @@ def start_gate(spec, nodes, record: bool, holds=()) -> dict | None:
         # step only when the vibrometer and the recorder listen on /wing_state (or the namespace's)
         ns = (spec.parameters.get('namespace') or '').rstrip('/')
         return {'start_after_subscribers': wing_readers(ns) + rec + bridge, **named}
+    if spec.module == 'deltawing_bringup.twin_residuals_node':
+        # the residuals wait for the recorder (their only reader the launcher knows of)
+        return named or None
     if spec.module == 'vibrometer.node' and spec.parameters.get('follow_records'):
         # the model vibrometer's predicted records wait for the recorder and the twin residuals
         return {'records_after_subscribers': rec + has('deltawing_bringup.twin_residuals_node'), **named}
